@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>huhr_sim_bridge</name>
+  <version>0.1.0</version>
+  <description>HUHR MuJoCo bridge: runs the MuJoCo model of the robot and connects it to the ROS 2 graph (hip efforts and thrusts in, joint states, IMU and evaluation-only contacts out).</description>
+  <maintainer email="huhr-maintainers@example.com">HUHR maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <depend>rclpy</depend>
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>huhr_msgs</depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <!-- MuJoCo (PyPI: mujoco) has no rosdep key we rely on; it is installed from
+       requirements/requirements.txt by `make setup`. Offscreen rendering uses
+       Debian's libosmesa6 (MUJOCO_GL=osmesa). -->
+
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-catkin-pkg</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
