@@ -1,0 +1,136 @@
+"""Thrust allocation: the wrench request of (7), (16), (17) and its allocation onto T1..T8.
+
+As in PX4's control_allocation, the effectiveness matrix (C_T of (1), huhr_core.geometry) is kept
+apart from the allocation method (``Allocator``). The request is built in the paper body frame.
+
+Request (17): w = [T_x, T_y, T_z, M_Tx, 0, 0]^T - g(t), with [T_x, T_y, T_z] the pressing force
+of (3)-(6) (huhr_core.no_slip), M_Tx = -k_phi phi the roll moment of (16) during the transition,
+and g(t) the restoring wrench of (8). While climbing the paper writes T = T^b + T^a with
+T^b = C_T^+ [T_x, T_y, T_z, 0, 0, 0]^T (7) and T^a = -C_T^+ g(t); by linearity that is the same
+request without M_Tx. In the transition a basic thrust on the rear vertical thrusters T3, T4 is
+added in thruster space (Sec. III-A, 4 N in the experiment).
+
+Allocation: C_T^+ is the Moore-Penrose pseudo-inverse, computed once. The paper ignores thrust
+limits; we add prioritised, direction-preserving desaturation in the spirit of PX4's sequential
+desaturation: the preset (basic) thrust first, then the force part of the request (it keeps
+the legs pressed on their planes), then the moment part. Each part is scaled as a whole by the
+largest factor in [0, 1] that keeps every thruster within its limit, so what is allocated always
+points the way it was asked, and what is left over is reported as the unallocated wrench.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from huhr_core.no_slip import pressing_force, required_pressing, torque_force_components
+from huhr_core.restoring import restoring_wrench
+
+FORCE_AXES = (0, 1, 2)
+MOMENT_AXES = (3, 4, 5)
+DEFAULT_PRIORITY: tuple[tuple[int, ...], ...] = (FORCE_AXES, MOMENT_AXES)
+
+
+@dataclass(frozen=True)
+class AllocationResult:
+    """Thrusts (8,), saturation flags (8,), requested and unallocated wrenches (6,)."""
+
+    thrust: NDArray[np.float64]
+    saturated: NDArray[np.bool_]
+    requested: NDArray[np.float64]
+    unallocated: NDArray[np.float64]
+
+
+class Allocator:
+    """Pseudo-inverse allocation (7), (17) with prioritised desaturation."""
+
+    def __init__(
+        self,
+        effectiveness: ArrayLike,
+        limit: float,
+        priority: tuple[tuple[int, ...], ...] = DEFAULT_PRIORITY,
+    ) -> None:
+        b = np.asarray(effectiveness, dtype=float)
+        if b.ndim != 2 or b.shape[0] != 6:
+            raise ValueError(f"effectiveness matrix must be 6 x n, got {b.shape}")
+        if not limit > 0:
+            raise ValueError(f"thrust limit must be > 0, got {limit}")
+        self.effectiveness = b
+        self.pinv = np.linalg.pinv(b)
+        self.limit = float(limit)
+        self.priority = priority
+
+    @property
+    def n(self) -> int:
+        """Number of thrusters."""
+        return self.effectiveness.shape[1]
+
+    def allocate(self, wrench: ArrayLike, preset: ArrayLike | None = None) -> AllocationResult:
+        """Thrusts that produce ``wrench`` (6,) on top of the thrust vector ``preset`` (n,).
+
+        Unconstrained, this is C_T^+ wrench + preset. Near the limits, each priority group is
+        scaled down as a whole (direction preserved) to fit the thrust that is left.
+        """
+        w = np.asarray(wrench, dtype=float).reshape(6)
+        if not np.all(np.isfinite(w)):
+            raise ValueError(f"wrench request must be finite, got {w}")
+        u = np.zeros(self.n) if preset is None else np.asarray(preset, dtype=float).reshape(self.n)
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"preset thrust must be finite, got {u}")
+        u = np.clip(u, -self.limit, self.limit)
+        requested = w + self.effectiveness @ u
+        for axes in self.priority:
+            part = np.zeros(6)
+            part[list(axes)] = w[list(axes)]
+            du = self.pinv @ part
+            u = u + self._fit(u, du) * du
+        u = np.clip(u, -self.limit, self.limit)
+        saturated = np.abs(u) >= self.limit * (1.0 - 1e-9)
+        unallocated = requested - self.effectiveness @ u
+        return AllocationResult(thrust=u, saturated=saturated, requested=requested, unallocated=unallocated)
+
+    def _fit(self, u: NDArray[np.float64], du: NDArray[np.float64]) -> float:
+        """Largest s in [0, 1] with |u + s du| <= limit for every thruster."""
+        s = 1.0
+        for uj, dj in zip(u, du):
+            if dj > 0.0:
+                s = min(s, (self.limit - uj) / dj)
+            elif dj < 0.0:
+                s = min(s, (-self.limit - uj) / dj)
+        return max(s, 0.0)
+
+
+def wrench_request(
+    *,
+    tau: ArrayLike,
+    q: ArrayLike,
+    stance: ArrayLike,
+    theta: float,
+    phi: float,
+    leg_wall_pitch: ArrayLike,
+    transition: bool,
+    l_r: float,
+    mu: float,
+    margin: float,
+    min_normal_force: float,
+    k_phi: float,
+    buoyancy: float,
+    weight: float,
+    r_b: ArrayLike,
+) -> NDArray[np.float64]:
+    """The body wrench of (17) (transition) or (7) + (8) (climbing), paper body frame.
+
+    tau, q: hip torques and angles (6,); stance: a_i (6,); theta, phi: body pitch and roll;
+    leg_wall_pitch: theta_bar_i (6,); r_b: centre of buoyancy in the paper body frame.
+    """
+    stance_mask = np.asarray(stance, dtype=bool)
+    f_x, f_y = torque_force_components(tau, q, theta, leg_wall_pitch, l_r)
+    f_x = np.where(stance_mask, f_x, 0.0)
+    f_y = np.where(stance_mask, f_y, 0.0)
+    f_ty = required_pressing(f_x, f_y, mu, margin, min_normal_force)
+    force = pressing_force(f_ty, stance_mask, theta, phi, leg_wall_pitch)
+    m_x = -k_phi * phi if transition else 0.0
+    request = np.concatenate([force, [m_x, 0.0, 0.0]])
+    return request - restoring_wrench(theta, phi, buoyancy, weight, r_b)

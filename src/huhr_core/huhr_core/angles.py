@@ -1,0 +1,19 @@
+"""Angle helpers shared by the gait, the PD (15) and the operator input."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def wrap_to_pi(angle: ArrayLike) -> NDArray[np.float64] | float:
+    """Wrap an angle (rad) into (-pi, pi].
+
+    Used for the yaw error of (19), the desired yaw an operator sends, and the PD error (15)
+    between an unwrapped target and an encoder reading modulo 2 pi.
+    """
+    a = np.asarray(angle, dtype=float)
+    wrapped = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+    if wrapped.ndim == 0:
+        return float(wrapped)
+    return wrapped

@@ -1,0 +1,54 @@
+"""Attitude in the paper's terms, from a REP-103 orientation, and the heading in a plane.
+
+The IMU reports the orientation of base_link in an ENU world frame as a quaternion. The paper's
+equations want roll phi, pitch theta (nose up positive, theta = theta_bar on a plane of pitch
+theta_bar) and yaw psi. These are ZYX Euler angles of base_link with theta = -pitch (REP-103
+pitch is nose-down positive); see huhr_core.frames.
+
+On a vertical wall ZYX yaw is singular, so steering (19) uses the heading in the plane the robot
+stands on (notes section 6): the angle of the body's forward axis, projected onto the plane,
+measured from the plane's up-slope direction, counter-clockwise about the plane's outward
+normal. Planes follow one another along world +x, so a plane of pitch theta_bar has
+    up-slope  u = (cos theta_bar, 0, sin theta_bar),
+    normal    n = (-sin theta_bar, 0, cos theta_bar),
+    left      l = n x u = (0, 1, 0).
+On the floor (theta_bar = 0) this heading is the ordinary yaw from +x (toward the next wall);
+on a vertical wall, 0 means straight up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation
+
+
+@dataclass(frozen=True)
+class Attitude:
+    """Roll phi, pitch theta and yaw psi in the paper's convention, rad."""
+
+    roll: float
+    pitch: float
+    yaw: float
+
+
+def attitude_from_quaternion(q_xyzw: ArrayLike) -> Attitude:
+    """Paper attitude (phi, theta, psi) from a base_link-in-ENU quaternion (x, y, z, w)."""
+    yaw, pitch_ros, roll = Rotation.from_quat(np.asarray(q_xyzw, dtype=float)).as_euler("ZYX")
+    return Attitude(roll=float(roll), pitch=float(-pitch_ros), yaw=float(yaw))
+
+
+def quaternion_from_attitude(att: Attitude) -> np.ndarray:
+    """Inverse of attitude_from_quaternion: a base_link-in-ENU quaternion (x, y, z, w)."""
+    return Rotation.from_euler("ZYX", [att.yaw, -att.pitch, att.roll]).as_quat()
+
+
+def plane_heading(q_xyzw: ArrayLike, plane_pitch: float) -> float:
+    """Heading of the body in a plane of pitch ``plane_pitch`` (module docstring), in (-pi, pi]."""
+    forward = Rotation.from_quat(np.asarray(q_xyzw, dtype=float)).apply([1.0, 0.0, 0.0])
+    s, c = np.sin(plane_pitch), np.cos(plane_pitch)
+    up_slope = np.array([c, 0.0, s])
+    left = np.array([0.0, 1.0, 0.0])
+    return float(np.arctan2(forward @ left, forward @ up_slope))

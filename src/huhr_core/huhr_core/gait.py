@@ -1,0 +1,97 @@
+"""The gait mapping: (9), the aperiodic mapping (14), the climbing mapping (18), and yaw
+steering (19)-(20), plus the support angle on the next plane from (11).
+
+(14), for the i-th oscillator (u_i, v_i) normalised by the limit-cycle radius R (the paper
+assumes R = 1, notes section 3):
+
+    stance (v_i <= 0):  q_i^d =  theta_si/2 sin(pi/2 u_i) + pi - Delta theta_i
+    swing  (v_i > 0):   q_i^d = -theta_ti/2 sin(pi/2 u_i) + theta_ti/2 + theta_si/2 + pi - Delta theta_i
+
+(18) is (14) with Delta theta_i = 0. Both branches meet at u_i = 1 (stance to swing) with equal
+position and zero slope. Over a swing the target advances theta_ti, so with Delta theta_i = 0 and
+theta_ti = 2 pi - theta_si each cycle advances exactly 2 pi. The targets here are unwrapped:
+2 pi times the oscillator's completed cycles is added, so q^d is continuous and increasing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from huhr_core.angles import wrap_to_pi
+from huhr_core.geometry import side_sign
+from huhr_core.leg import next_plane_support_angle
+
+
+def delta_theta(leg_wall_pitch: ArrayLike, theta: float) -> NDArray[np.float64]:
+    """Delta theta_i of (9): theta_bar_i - theta, rad."""
+    return np.asarray(leg_wall_pitch, dtype=float) - theta
+
+
+def support_angle_from_yaw(
+    psi: float, psi_d: float, theta_s0: float, k_psi: float, lower: float, upper: float
+) -> NDArray[np.float64]:
+    """theta_si of (19), clamped to [lower, upper]: k_psi M(i) (psi - psi_d) + theta_s0.
+
+    M(i) is (20): +1 for the left legs 1, 3, 5, -1 for the right legs. The yaw error is wrapped
+    to (-pi, pi]. (19) alone can ask for impossible stances (k_psi = 4 and a 1.08 rad error give
+    5.1 rad, notes section 5), hence the clamp to the feasible range of the parameter file.
+    """
+    error = wrap_to_pi(psi - psi_d)
+    return np.clip(k_psi * side_sign() * error + theta_s0, lower, upper)
+
+
+def swing_angle(theta_s: ArrayLike, delta: ArrayLike, k: float) -> NDArray[np.float64]:
+    """theta_ti = 2 pi - theta_si + k Delta theta_i (Sec. III-A, after (14))."""
+    return 2.0 * np.pi - np.asarray(theta_s, dtype=float) + k * np.asarray(delta, dtype=float)
+
+
+def support_angles_on_planes(
+    theta_s1: ArrayLike,
+    leg_wall_pitch: ArrayLike,
+    from_pitch: float,
+    l_r: float,
+    hip_span: float,
+    theta_s2_max: float,
+) -> NDArray[np.float64]:
+    """theta_si during a transition: theta_s^(1) for legs still on the plane of ``from_pitch``,
+    theta_s^(2) from (11) for legs already on the next plane (theta_bar_i != from_pitch)."""
+    theta_s1 = np.asarray(theta_s1, dtype=float)
+    pitches = np.asarray(leg_wall_pitch, dtype=float)
+    out = theta_s1.copy()
+    for i, pitch in enumerate(pitches):
+        change = float(pitch - from_pitch)
+        if abs(change) > 1e-12:
+            out[i] = next_plane_support_angle(float(theta_s1[i]), l_r, hip_span, change, theta_s2_max)
+    return out
+
+
+def hip_targets(
+    u: ArrayLike,
+    v: ArrayLike,
+    du: ArrayLike,
+    radius: float,
+    theta_s: ArrayLike,
+    theta_t: ArrayLike,
+    delta: ArrayLike,
+    cycles: ArrayLike,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Unwrapped desired hip angles and rates from (14) (or (18) with delta = 0).
+
+    u, v: oscillator states; du: du_i/dt from (12); cycles: completed cycles per leg.
+    Returns (q^d, dq^d/dt), rad and rad/s.
+    """
+    un = np.clip(np.asarray(u, dtype=float) / radius, -1.0, 1.0)
+    v = np.asarray(v, dtype=float)
+    du_n = np.asarray(du, dtype=float) / radius
+    ts = np.asarray(theta_s, dtype=float)
+    tt = np.asarray(theta_t, dtype=float)
+    d = np.asarray(delta, dtype=float)
+    s = np.sin(0.5 * np.pi * un)
+    slope = 0.5 * np.pi * np.cos(0.5 * np.pi * un) * du_n
+    stance = v <= 0.0
+    q_stance = 0.5 * ts * s + np.pi - d
+    q_swing = -0.5 * tt * s + 0.5 * tt + 0.5 * ts + np.pi - d
+    q = np.where(stance, q_stance, q_swing) + 2.0 * np.pi * np.asarray(cycles, dtype=float)
+    dq = np.where(stance, 0.5 * ts * slope, -0.5 * tt * slope)
+    return q, dq

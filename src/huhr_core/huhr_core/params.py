@@ -1,0 +1,347 @@
+"""Robot parameters: the schema, and the loader of the one parameter file.
+
+The file is ``src/huhr_bringup/config/huhr.params.yaml``, written in the ROS 2 params-file
+format (``/**: ros__parameters: ...``) so that the controller nodes read the very same file.
+Each dataclass field below carries its rule (unit, range, length); the loader checks every key
+against it and rejects unknown keys, so a typo is an error and not a silently ignored value.
+The same schema gives the nodes their parameter descriptors.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from huhr_core.errors import ParameterError
+
+PARAMS_ENV = "HUHR_PARAMS"
+"""Environment variable that overrides the default parameter file."""
+
+_REQUIRED = dataclasses.MISSING
+
+
+def spec(
+    unit: str,
+    doc: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    length: int | None = None,
+) -> Any:
+    """A required dataclass field with its unit, description and range rule."""
+    return field(
+        metadata={"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length}
+    )
+
+
+@dataclass(frozen=True)
+class Hull:
+    mass: float = spec("kg", "mass of the hull without legs", gt=0)
+    size: tuple[float, float, float] = spec("m", "hull box x, y, z in base_link", gt=0, length=3)
+
+
+@dataclass(frozen=True)
+class Legs:
+    radius: float = spec("m", "l_r, radius of the C-leg arc (2)", gt=0)
+    mass: float = spec("kg", "mass of one C-leg", gt=0)
+    capsule_radius: float = spec("m", "thickness radius of the C-leg capsules", gt=0)
+    segments: int = spec("-", "capsules per C-leg", ge=8)
+    hip_x: float = spec("m", "d1: front hips at +d1, rear hips at -d1", gt=0)
+    hip_y: float = spec("m", "d2: left hips at +d2, right hips at -d2", gt=0)
+    hip_z: float = spec("m", "height of the hip axes above the centre of mass")
+
+
+@dataclass(frozen=True)
+class HipMotor:
+    effort_limit: float = spec("N m", "hip torque limit", gt=0)
+    velocity_limit: float = spec("rad/s", "hip speed limit", gt=0)
+    damping: float = spec("N m s/rad", "hip joint damping", ge=0)
+    armature: float = spec("kg m^2", "hip rotor armature", ge=0)
+    kp: float = spec("N m/rad", "k_p of the PD (15)", ge=0)
+    kd: float = spec("N m s/rad", "k_d of the PD (15)", ge=0)
+
+
+@dataclass(frozen=True)
+class Thrusters:
+    l1: float = spec("m", "lateral spacing of the vertical thrusters T1..T4 (1)", gt=0)
+    l2: float = spec("m", "longitudinal spacing of the vertical thrusters (1)", gt=0)
+    l3: float = spec("m", "longitudinal spacing of the lateral thrusters T5..T8 (1)", gt=0)
+    l4: float = spec("m", "lateral spacing of the lateral thrusters (1)", gt=0)
+    limit: float = spec("N", "thrust limit, |T_j| <= limit", gt=0)
+    time_constant: float = spec("s", "first-order thrust lag", ge=0)
+
+
+@dataclass(frozen=True)
+class Hydro:
+    gravity: float = spec("m/s^2", "gravitational acceleration", gt=0)
+    buoyancy_ratio: float = spec("-", "B / G of (8)", gt=0)
+    center_of_buoyancy: tuple[float, float, float] = spec(
+        "m", "r_B of (8) in base_link (REP-103)", length=3
+    )
+    water_density: float = spec("kg/m^3", "water density", ge=0)
+    water_viscosity: float = spec("Pa s", "water dynamic viscosity", ge=0)
+
+
+@dataclass(frozen=True)
+class Sensors:
+    imu_roll_pitch_noise_deg: float = spec("deg", "IMU roll/pitch noise, RMS", ge=0)
+    imu_yaw_noise_deg: float = spec("deg", "IMU yaw noise, RMS", ge=0)
+    encoder_resolution_deg: float = spec("deg", "hip encoder quantum", ge=0)
+
+
+@dataclass(frozen=True)
+class Cpg:
+    omega: float = spec("Hz", "oscillation frequency omega of (12)", gt=0)
+    radius: float = spec("-", "limit-cycle radius R of (12)", gt=0)
+    sigma: float = spec("1/s", "convergence factor sigma of (12)", gt=0)
+    coupling: float = spec("1/s", "coupling coefficient lambda of (12)", ge=0)
+
+
+@dataclass(frozen=True)
+class Gait:
+    theta_s0: float = spec("rad", "initial support angle theta_s0 of (19)", gt=0, lt=math.pi)
+    k: float = spec("-", "k of theta_t = 2 pi - theta_s + k Delta theta (14)", ge=0)
+    k_psi: float = spec("rad/rad", "yaw gain k_psi of (19)", ge=0)
+    theta_s_min: float = spec("rad", "lower clamp of (19)", gt=0, lt=math.pi)
+    theta_s_max: float = spec("rad", "upper clamp of (19)", gt=0, lt=math.pi)
+    theta_s2_max: float = spec("rad", "upper bound of the solution of (11)", gt=0, le=math.pi)
+
+
+@dataclass(frozen=True)
+class Control:
+    period: float = spec("s", "control step", gt=0)
+    k_phi: float = spec("N m/rad", "roll gain k_phi of (16)", ge=0)
+
+
+@dataclass(frozen=True)
+class Allocation:
+    mu: float = spec("-", "friction coefficient assumed by the no-slip constraint (4)", gt=0)
+    normal_force_margin: float = spec("-", "N_i >= margin |F_tau_ix| / mu", ge=1)
+    min_normal_force: float = spec("N", "pressing force per stance leg at zero torque", ge=0)
+    transition_rear_thrust: float = spec("N", "basic thrust on T3, T4 in transition", ge=0)
+
+
+@dataclass(frozen=True)
+class Switching:
+    distance_threshold: float = spec("m", "D of (21)", gt=0)
+    pitch_threshold: float = spec("rad", "vartheta of (21)", gt=0)
+    pitch_rise: float = spec("rad", "pitch rise that stands in for c1 without a range sensor", gt=0)
+    pitch_rise_window: float = spec("s", "time window of the pitch-rise detector", gt=0)
+
+
+@dataclass(frozen=True)
+class Params:
+    """All robot parameters, one frozen dataclass per section of the file."""
+
+    hull: Hull
+    legs: Legs
+    hip_motor: HipMotor
+    thrusters: Thrusters
+    hydro: Hydro
+    sensors: Sensors
+    cpg: Cpg
+    gait: Gait
+    control: Control
+    allocation: Allocation
+    switching: Switching
+    source: str = "<memory>"
+
+    @property
+    def total_mass(self) -> float:
+        """Hull plus six legs, kg."""
+        return self.hull.mass + 6 * self.legs.mass
+
+    @property
+    def weight(self) -> float:
+        """G of (8), N."""
+        return self.total_mass * self.hydro.gravity
+
+    @property
+    def buoyancy(self) -> float:
+        """B of (8), N."""
+        return self.hydro.buoyancy_ratio * self.weight
+
+    @property
+    def hip_span(self) -> float:
+        """L of (10)-(11): distance between the front and the rear hip joints, m."""
+        return 2.0 * self.legs.hip_x
+
+
+SECTIONS: dict[str, type] = {
+    f.name: f.type if isinstance(f.type, type) else globals()[f.type]
+    for f in dataclasses.fields(Params)
+    if f.name != "source"
+}
+
+
+def parameter_specs() -> dict[str, dict[str, Any]]:
+    """Every dotted parameter name with its python type and rule (for node descriptors)."""
+    out: dict[str, dict[str, Any]] = {}
+    for section, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            out[f"{section}.{f.name}"] = {"type": _field_type(f), **f.metadata}
+    return out
+
+
+def _field_type(f: dataclasses.Field[Any]) -> str:
+    t = str(f.type)
+    if t.startswith("tuple"):
+        return "float_array"
+    return t
+
+
+def default_params_file() -> Path:
+    """The parameter file: $HUHR_PARAMS, else huhr_bringup's installed share, else the source tree."""
+    env = os.environ.get(PARAMS_ENV)
+    if env:
+        return Path(env)
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        share = Path(get_package_share_directory("huhr_bringup"))
+        candidate = share / "config" / "huhr.params.yaml"
+        if candidate.is_file():
+            return candidate
+    except (ImportError, LookupError, ValueError, OSError):
+        pass
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        candidate = parent / "src" / "huhr_bringup" / "config" / "huhr.params.yaml"
+        if candidate.is_file():
+            return candidate
+    return Path("src/huhr_bringup/config/huhr.params.yaml")
+
+
+def load_params(path: str | os.PathLike[str] | None = None, overrides: Mapping[str, Any] | None = None) -> Params:
+    """Load and validate the parameter file.
+
+    ``overrides`` maps dotted names (``"cpg.omega"``) to values and is checked by the same rules,
+    so a node's ``set_parameters`` and a test's variation go through one validator.
+    Raises ParameterError naming the file, the key and the rule.
+    """
+    file = Path(path) if path is not None else default_params_file()
+    source = str(file)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ParameterError(source, "<file>", "cannot be read: no such file") from None
+    except OSError as exc:
+        raise ParameterError(source, "<file>", f"cannot be read: {exc.strerror}") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ParameterError(source, "<file>", f"is not valid YAML: {exc}") from None
+    flat = flatten_ros_params(doc, source)
+    if overrides:
+        for key, value in overrides.items():
+            if key not in flat:
+                raise ParameterError(source, key, "is not a known parameter")
+            flat[key] = value
+    return params_from_flat(flat, source)
+
+
+def flatten_ros_params(doc: Any, source: str) -> dict[str, Any]:
+    """Flatten a ROS 2 params file (``<node or /**>: ros__parameters: {...}``) to dotted keys."""
+    if not isinstance(doc, dict) or not doc:
+        raise ParameterError(source, "<file>", "must be a mapping '/**: ros__parameters: ...'")
+    node_key = "/**" if "/**" in doc else next(iter(doc))
+    node = doc[node_key]
+    if not isinstance(node, dict) or "ros__parameters" not in node:
+        raise ParameterError(source, f"{node_key}.ros__parameters", "is required")
+    params = node["ros__parameters"]
+    if not isinstance(params, dict):
+        raise ParameterError(source, f"{node_key}.ros__parameters", "must be a mapping")
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(f"{prefix}.{k}" if prefix else str(k), v)
+        else:
+            flat[prefix] = value
+
+    walk("", params)
+    return flat
+
+
+def params_from_flat(flat: Mapping[str, Any], source: str = "<memory>") -> Params:
+    """Build Params from dotted keys, checking every key, type and range."""
+    known = set(parameter_specs())
+    for key in flat:
+        if key not in known:
+            raise ParameterError(source, key, "is not a known parameter (check the spelling)")
+    sections: dict[str, Any] = {}
+    for section, cls in SECTIONS.items():
+        values: dict[str, Any] = {}
+        for f in dataclasses.fields(cls):
+            key = f"{section}.{f.name}"
+            if key not in flat:
+                raise ParameterError(source, key, "is required but missing")
+            values[f.name] = _check_value(source, key, flat[key], f)
+        sections[section] = cls(**values)
+    params = Params(**sections, source=source)
+    _check_cross_rules(params)
+    return params
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _check_value(source: str, key: str, value: Any, f: dataclasses.Field[Any]) -> Any:
+    kind = _field_type(f)
+    meta = f.metadata
+    if kind == "float_array":
+        if not isinstance(value, (list, tuple)) or not all(_is_number(v) for v in value):
+            raise ParameterError(source, key, f"must be a list of numbers, got {value!r}")
+        if meta["length"] is not None and len(value) != meta["length"]:
+            raise ParameterError(source, key, f"must have {meta['length']} elements, got {len(value)}")
+        items = tuple(float(v) for v in value)
+        for v in items:
+            _check_range(source, key, v, meta)
+        return items
+    if kind == "int":
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ParameterError(source, key, f"must be an integer, got {value!r}")
+        _check_range(source, key, value, meta)
+        return value
+    if not _is_number(value):
+        raise ParameterError(source, key, f"must be a number, got {value!r}")
+    _check_range(source, key, float(value), meta)
+    return float(value)
+
+
+def _check_range(source: str, key: str, v: float, meta: Mapping[str, Any]) -> None:
+    unit = meta["unit"]
+    if not math.isfinite(v):
+        raise ParameterError(source, key, f"must be finite, got {v!r}")
+    if meta["gt"] is not None and not v > meta["gt"]:
+        raise ParameterError(source, key, f"must be > {meta['gt']:g} {unit}, got {v:g}")
+    if meta["ge"] is not None and not v >= meta["ge"]:
+        raise ParameterError(source, key, f"must be >= {meta['ge']:g} {unit}, got {v:g}")
+    if meta["lt"] is not None and not v < meta["lt"]:
+        raise ParameterError(source, key, f"must be < {meta['lt']:g} {unit}, got {v:g}")
+    if meta["le"] is not None and not v <= meta["le"]:
+        raise ParameterError(source, key, f"must be <= {meta['le']:g} {unit}, got {v:g}")
+
+
+def _check_cross_rules(p: Params) -> None:
+    g = p.gait
+    if not g.theta_s_min < g.theta_s_max:
+        raise ParameterError(p.source, "gait.theta_s_min", "must be < gait.theta_s_max")
+    if not g.theta_s_min <= g.theta_s0 <= g.theta_s_max:
+        raise ParameterError(p.source, "gait.theta_s0", "must lie in [gait.theta_s_min, gait.theta_s_max]")
+    if not g.theta_s2_max >= g.theta_s_max:
+        raise ParameterError(p.source, "gait.theta_s2_max", "must be >= gait.theta_s_max")
+    if p.legs.capsule_radius >= p.legs.radius:
+        raise ParameterError(p.source, "legs.capsule_radius", "must be < legs.radius")
+    if p.legs.hip_y <= p.hull.size[1] / 2:
+        raise ParameterError(p.source, "legs.hip_y", "must put the hips outside the hull (> hull.size[1] / 2)")

@@ -1,0 +1,130 @@
+"""Allocation (7), (16), (17): physical meaning on the floor and the wall, and saturation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from huhr_core import frames
+from huhr_core.allocation import Allocator, wrench_request
+from huhr_core.attitude import Attitude, quaternion_from_attitude
+from huhr_core.geometry import TRIPOD_A, thrust_matrix
+
+STANCE_A = np.isin(np.arange(6), TRIPOD_A)
+
+
+def _request(params, theta: float, phi: float, pitches, transition: bool = False, tau=None):
+    tau = np.full(6, 3.0) if tau is None else tau
+    return wrench_request(
+        tau=tau,
+        q=np.full(6, math.pi),
+        stance=STANCE_A,
+        theta=theta,
+        phi=phi,
+        leg_wall_pitch=pitches,
+        transition=transition,
+        l_r=params.legs.radius,
+        mu=params.allocation.mu,
+        margin=params.allocation.normal_force_margin,
+        min_normal_force=params.allocation.min_normal_force,
+        k_phi=params.control.k_phi,
+        buoyancy=params.buoyancy,
+        weight=params.weight,
+        r_b=frames.vector_to_paper(params.hydro.center_of_buoyancy),
+    )
+
+
+def _world_force(params, theta: float, thrust: np.ndarray) -> np.ndarray:
+    """The force the thrusts produce, in ENU, for a robot at pitch theta facing +x."""
+    body_force = frames.vector_to_ros((thrust_matrix(params) @ thrust)[:3])
+    q = quaternion_from_attitude(Attitude(roll=0.0, pitch=theta, yaw=0.0))
+    return Rotation.from_quat(q).apply(body_force)
+
+
+def test_on_the_floor_allocation_presses_onto_the_floor(params) -> None:
+    alloc = Allocator(thrust_matrix(params), params.thrusters.limit)
+    res = alloc.allocate(_request(params, 0.0, 0.0, np.zeros(6)))
+    f = _world_force(params, 0.0, res.thrust)
+    # three stance legs, each needs 1.2 * (3 / (2 l_r)) / 0.6 N, plus the net buoyancy B - G
+    per_leg = 1.2 * (3.0 / (2 * params.legs.radius)) / 0.6
+    assert f[2] == pytest.approx(-(3 * per_leg + params.buoyancy - params.weight), rel=1e-9)
+    assert abs(f[0]) < 1e-9 and abs(f[1]) < 1e-9
+    assert np.all(res.thrust[:4] > 0)  # vertical thrusters push down
+    np.testing.assert_allclose(res.unallocated, 0.0, atol=1e-9)
+
+
+def test_on_a_vertical_wall_allocation_presses_onto_the_wall(params) -> None:
+    alloc = Allocator(thrust_matrix(params), params.thrusters.limit)
+    theta = math.pi / 2
+    res = alloc.allocate(_request(params, theta, 0.0, np.full(6, theta)))
+    f = _world_force(params, theta, res.thrust)
+    per_leg = 1.2 * (3.0 / (2 * params.legs.radius)) / 0.6
+    # the wall faces -x; pressing onto it is +x. Net buoyancy (B - G, up) is cancelled: f_z < 0.
+    assert f[0] == pytest.approx(3 * per_leg, rel=1e-9)
+    assert f[2] == pytest.approx(-(params.buoyancy - params.weight), abs=1e-9)
+    assert np.all(res.thrust[:4] > 0)
+
+
+def test_transition_adds_the_roll_moment_of_eq16(params) -> None:
+    phi = 0.1
+    climb = _request(params, 0.0, phi, np.zeros(6), transition=False)
+    trans = _request(params, 0.0, phi, np.zeros(6), transition=True)
+    assert trans[3] - climb[3] == pytest.approx(-params.control.k_phi * phi)
+    np.testing.assert_allclose(np.delete(trans - climb, 3), 0.0, atol=1e-12)
+
+
+def test_unconstrained_allocation_is_the_pseudo_inverse(params) -> None:
+    c = thrust_matrix(params)
+    alloc = Allocator(c, 1e6)
+    w = np.array([1.0, -3.0, 0.5, 0.2, -0.1, 0.3])
+    res = alloc.allocate(w)
+    np.testing.assert_allclose(res.thrust, np.linalg.pinv(c) @ w, atol=1e-12)
+    np.testing.assert_allclose(c @ res.thrust, w, atol=1e-12)
+    assert not res.saturated.any()
+
+
+def test_saturation_preserves_direction_and_reports_the_rest(params) -> None:
+    c = thrust_matrix(params)
+    limit = params.thrusters.limit
+    alloc = Allocator(c, limit)
+    w = np.array([0.0, -400.0, 0.0, 2.0, 0.0, 1.0])  # far beyond 4 x 40 N of vertical thrust
+    res = alloc.allocate(w)
+    assert np.all(np.abs(res.thrust) <= limit)
+    assert res.saturated.any()
+    produced = c @ res.thrust
+    force = produced[:3]
+    # the force part is scaled as a whole: parallel to the request, same sense
+    cos = force @ w[:3] / (np.linalg.norm(force) * np.linalg.norm(w[:3]))
+    assert cos == pytest.approx(1.0, abs=1e-12)
+    np.testing.assert_allclose(res.unallocated, w - produced, atol=1e-9)
+    assert np.linalg.norm(res.unallocated) > 0
+
+
+def test_preset_thrust_on_t3_t4_comes_first(params) -> None:
+    c = thrust_matrix(params)
+    alloc = Allocator(c, params.thrusters.limit)
+    preset = np.zeros(8)
+    preset[[2, 3]] = params.allocation.transition_rear_thrust
+    res = alloc.allocate(np.zeros(6), preset=preset)
+    np.testing.assert_allclose(res.thrust, preset)
+    np.testing.assert_allclose(res.requested, c @ preset)
+
+
+def test_non_finite_requests_are_refused(params) -> None:
+    alloc = Allocator(thrust_matrix(params), params.thrusters.limit)
+    with pytest.raises(ValueError, match="finite"):
+        alloc.allocate([0, float("nan"), 0, 0, 0, 0])
+    with pytest.raises(ValueError, match="6 x n"):
+        Allocator(np.zeros((5, 8)), 1.0)
+
+
+def test_random_requests_never_exceed_limits(params) -> None:
+    rng = np.random.default_rng(0)
+    alloc = Allocator(thrust_matrix(params), params.thrusters.limit)
+    for _ in range(500):
+        res = alloc.allocate(rng.normal(scale=200.0, size=6))
+        assert np.all(np.abs(res.thrust) <= params.thrusters.limit)
+        assert np.all(np.isfinite(res.thrust))

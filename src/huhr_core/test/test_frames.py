@@ -1,0 +1,55 @@
+"""Frames: the paper/REP-103 map, attitude from quaternions, and the heading in a plane."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from huhr_core import frames
+from huhr_core.angles import wrap_to_pi
+from huhr_core.attitude import Attitude, attitude_from_quaternion, plane_heading, quaternion_from_attitude
+
+
+def test_map_is_a_proper_rotation() -> None:
+    np.testing.assert_allclose(frames.PAPER_TO_ROS @ frames.ROS_TO_PAPER, np.eye(3))
+    assert np.linalg.det(frames.PAPER_TO_ROS) == pytest.approx(1.0)
+    np.testing.assert_allclose(frames.vector_to_ros([1, 0, 0]), [1, 0, 0])  # forward
+    np.testing.assert_allclose(frames.vector_to_ros([0, 1, 0]), [0, 0, 1])  # Y_p up
+    np.testing.assert_allclose(frames.vector_to_ros([0, 0, 1]), [0, -1, 0])  # Z_p right
+    w = np.arange(6.0)
+    np.testing.assert_allclose(frames.wrench_to_paper(frames.wrench_to_ros(w)), w)
+
+
+def test_attitude_round_trip_and_nose_up_is_positive_pitch() -> None:
+    att = Attitude(roll=0.1, pitch=0.4, yaw=-1.08)
+    back = attitude_from_quaternion(quaternion_from_attitude(att))
+    assert (back.roll, back.pitch, back.yaw) == pytest.approx((0.1, 0.4, -1.08))
+    forward = Rotation.from_quat(quaternion_from_attitude(Attitude(0.0, 0.4, 0.0))).apply([1, 0, 0])
+    assert forward[2] == pytest.approx(math.sin(0.4))  # nose up
+
+
+def test_heading_on_the_floor_is_yaw() -> None:
+    for yaw in (-1.08, 0.0, 2.5):
+        q = quaternion_from_attitude(Attitude(0.05, 0.02, yaw))
+        assert plane_heading(q, 0.0) == pytest.approx(yaw, abs=1e-3)
+
+
+@pytest.mark.parametrize("wall", [math.pi / 4, math.pi / 2])
+def test_heading_on_a_wall(wall: float) -> None:
+    # standing on the wall facing straight up the slope: body pitched by the wall's pitch
+    up = quaternion_from_attitude(Attitude(0.0, wall, 0.0))
+    assert plane_heading(up, wall) == pytest.approx(0.0, abs=1e-12)
+    # turn by 0.3 rad counter-clockwise about the wall's outward normal
+    normal = np.array([-math.sin(wall), 0.0, math.cos(wall)])
+    turned = (Rotation.from_rotvec(0.3 * normal) * Rotation.from_quat(up)).as_quat()
+    assert plane_heading(turned, wall) == pytest.approx(0.3, abs=1e-12)
+
+
+def test_wrap_to_pi() -> None:
+    assert wrap_to_pi(math.pi) == pytest.approx(math.pi)
+    assert wrap_to_pi(-math.pi) == pytest.approx(math.pi)
+    assert wrap_to_pi(1e9) == pytest.approx(math.remainder(1e9, 2 * math.pi), abs=1e-6)
+    np.testing.assert_allclose(wrap_to_pi([3 * math.pi / 2, -3 * math.pi / 2]), [-math.pi / 2, math.pi / 2])
