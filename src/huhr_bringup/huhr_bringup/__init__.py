@@ -1,0 +1,1 @@
+"""huhr_bringup: the huhr command, the parameter file and the scenarios."""

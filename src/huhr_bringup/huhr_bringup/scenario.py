@@ -1,0 +1,130 @@
+"""Scenarios: a sequence of planes for the robot to walk, transition and climb.
+
+A scenario file (``scenarios/*.yaml``) lists the planes in the order the robot meets them along
+the world x axis (ENU). The first plane is the floor (pitch 0); each later plane has a pitch in
+(0, 90] degrees, a ``distance`` along x from the previous plane's start (m), and a friction
+coefficient ``mu``. It also gives the start yaw psi_0, the desired yaw psi_d and the duration.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from huhr_core.errors import ScenarioError
+
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+@dataclass(frozen=True)
+class Plane:
+    """One plane: pitch theta_bar (rad), start along world x (m), friction mu."""
+
+    pitch: float
+    start: float
+    mu: float
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    planes: tuple[Plane, ...]
+    start_yaw: float
+    desired_yaw: float
+    duration: float
+    source: str
+
+
+def scenario_dirs() -> list[Path]:
+    """Where named scenarios are looked up: the installed share first, then the source tree."""
+    dirs = []
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        dirs.append(Path(get_package_share_directory("huhr_bringup")) / "scenarios")
+    except (ImportError, LookupError, ValueError, OSError):
+        pass
+    dirs.append(SCENARIO_DIR)
+    return dirs
+
+
+def resolve(name_or_file: str) -> Path:
+    """A scenario name (``paper``) or a path to a scenario file."""
+    path = Path(name_or_file)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path
+    for d in scenario_dirs():
+        candidate = d / f"{name_or_file}.yaml"
+        if candidate.is_file():
+            return candidate
+    known = sorted({p.stem for d in scenario_dirs() if d.is_dir() for p in d.glob("*.yaml")})
+    raise ScenarioError(name_or_file, "<name>", f"is not a known scenario (known: {', '.join(known)})")
+
+
+def _number(source: str, key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(source, key, f"must be a finite number, got {value!r}")
+    return float(value)
+
+
+def load_scenario(name_or_file: str) -> Scenario:
+    """Load and validate a scenario; raises ScenarioError naming the file, the key and the rule."""
+    path = resolve(name_or_file)
+    source = str(path)
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(source, "<file>", "cannot be read: no such file") from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(source, "<file>", f"is not valid YAML: {exc}") from None
+    if not isinstance(doc, dict):
+        raise ScenarioError(source, "<file>", "must be a mapping")
+    planes_doc = doc.get("planes")
+    if not isinstance(planes_doc, list) or len(planes_doc) < 1:
+        raise ScenarioError(source, "planes", "must be a list of at least one plane")
+    planes: list[Plane] = []
+    start = 0.0
+    for i, entry in enumerate(planes_doc):
+        key = f"planes[{i}]"
+        if not isinstance(entry, dict):
+            raise ScenarioError(source, key, "must be a mapping {pitch_deg, distance, mu}")
+        unknown = set(entry) - {"pitch_deg", "distance", "mu"}
+        if unknown:
+            raise ScenarioError(source, f"{key}.{sorted(unknown)[0]}", "is not a known key")
+        pitch_deg = _number(source, f"{key}.pitch_deg", entry.get("pitch_deg"))
+        mu = _number(source, f"{key}.mu", entry.get("mu"))
+        if mu <= 0:
+            raise ScenarioError(source, f"{key}.mu", f"must be > 0, got {mu:g}")
+        if i == 0:
+            if pitch_deg != 0.0:
+                raise ScenarioError(source, f"{key}.pitch_deg", "must be 0: the first plane is the floor")
+            if "distance" in entry:
+                raise ScenarioError(source, f"{key}.distance", "is not allowed on the floor")
+        else:
+            if not 0.0 < pitch_deg <= 90.0:
+                raise ScenarioError(source, f"{key}.pitch_deg", f"must lie in (0, 90], got {pitch_deg:g}")
+            if pitch_deg <= math.degrees(planes[-1].pitch):
+                raise ScenarioError(source, f"{key}.pitch_deg", "must be steeper than the plane before")
+            distance = _number(source, f"{key}.distance", entry.get("distance"))
+            if distance <= 0:
+                raise ScenarioError(source, f"{key}.distance", f"must be > 0 m, got {distance:g}")
+            start += distance
+        planes.append(Plane(pitch=math.radians(pitch_deg), start=start, mu=mu))
+    start_doc = doc.get("start", {})
+    if not isinstance(start_doc, dict):
+        raise ScenarioError(source, "start", "must be a mapping {yaw}")
+    duration = _number(source, "duration", doc.get("duration"))
+    if duration <= 0:
+        raise ScenarioError(source, "duration", f"must be > 0 s, got {duration:g}")
+    return Scenario(
+        name=str(doc.get("name", path.stem)),
+        planes=tuple(planes),
+        start_yaw=_number(source, "start.yaw", start_doc.get("yaw", 0.0)),
+        desired_yaw=_number(source, "desired_yaw", doc.get("desired_yaw", 0.0)),
+        duration=duration,
+        source=source,
+    )

@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>huhr_bringup</name>
+  <version>0.1.0</version>
+  <description>The huhr command, the one HUHR parameter file and the scenarios (sequences of planes).</description>
+  <maintainer email="huhr-maintainers@example.com">HUHR maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>huhr_core</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

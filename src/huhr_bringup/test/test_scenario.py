@@ -1,0 +1,54 @@
+"""Scenario files: the shipped ones load, bad ones name the file, the key and the rule."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from huhr_core.errors import ScenarioError
+from huhr_bringup.scenario import load_scenario
+
+
+def test_paper_scenario_is_the_experiment() -> None:
+    s = load_scenario("paper")
+    assert [p.pitch for p in s.planes] == pytest.approx([0.0, math.pi / 2])
+    assert s.start_yaw == pytest.approx(-1.08)
+    assert s.desired_yaw == pytest.approx(0.0)
+    assert all(p.mu == pytest.approx(0.6) for p in s.planes)
+
+
+def test_ramp_then_wall_accumulates_distances() -> None:
+    s = load_scenario("ramp_wall")
+    assert [round(math.degrees(p.pitch)) for p in s.planes] == [0, 45, 90]
+    assert [p.start for p in s.planes] == pytest.approx([0.0, 2.0, 3.5])
+
+
+@pytest.mark.parametrize(
+    ("body", "key", "rule"),
+    [
+        ("planes: []\nduration: 1\n", "planes", "at least one"),
+        ("planes: [{pitch_deg: 5, mu: 0.6}]\nduration: 1\n", "planes[0].pitch_deg", "floor"),
+        ("planes: [{pitch_deg: 0, mu: 0.6}, {pitch_deg: 120, distance: 1, mu: 0.6}]\nduration: 1\n",
+         "planes[1].pitch_deg", "(0, 90]"),
+        ("planes: [{pitch_deg: 0, mu: 0}]\nduration: 1\n", "planes[0].mu", "> 0"),
+        ("planes: [{pitch_deg: 0, mu: 0.6}, {pitch_deg: 90, mu: 0.6}]\nduration: 1\n",
+         "planes[1].distance", "finite number"),
+        ("planes: [{pitch_deg: 0, mu: 0.6, slope: 3}]\nduration: 1\n", "planes[0].slope", "not a known key"),
+        ("planes: [{pitch_deg: 0, mu: 0.6}]\nduration: -4\n", "duration", "> 0"),
+    ],
+)
+def test_bad_scenarios(tmp_path: Path, body: str, key: str, rule: str) -> None:
+    f = tmp_path / "bad.yaml"
+    f.write_text(body)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(str(f))
+    assert err.value.key == key
+    assert rule in str(err.value)
+    assert str(f) in str(err.value)
+
+
+def test_unknown_name_lists_the_known_ones() -> None:
+    with pytest.raises(ScenarioError, match="paper"):
+        load_scenario("no_such_scenario")
