@@ -46,6 +46,14 @@
       imu_roll_pitch_noise_deg: 0.05  # RMS, paper
       imu_yaw_noise_deg: 1.0          # RMS, paper
       encoder_resolution_deg: 0.01    # paper
+      gyro_noise: 0.002               # rad/s RMS, chosen (not in the paper)
+      accel_noise: 0.02               # m/s^2 RMS, chosen (not in the paper)
+      range_noise: 0.005              # m RMS of the forward range d, chosen
+      range_max: 5.0                  # m, beyond this the range reads +inf, chosen
+    sim:
+      timestep: 0.002                 # s, physics step (<= 2 ms), feasibility
+      friction_torsion: 0.005         # torsional friction of contacts, chosen
+      friction_rolling: 0.0001        # rolling friction of contacts, chosen
     cpg:
       omega: 0.5                      # Hz, oscillation frequency of (12), chosen (T = 2 s)
       radius: 1.0                     # R of (12); (14) assumes R = 1 (notes 3)

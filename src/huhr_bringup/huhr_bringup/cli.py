@@ -35,7 +35,7 @@ def _cmd_params(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from huhr_bringup.scenario import load_scenario
+    from huhr_core.scenario import load_scenario
 
     s = load_scenario(args.scenario)
     print(f"{s.source}: OK  ({s.name}, {s.duration:g} s, psi_0 = {s.start_yaw:g}, psi_d = {s.desired_yaw:g} rad)")
@@ -46,7 +46,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from huhr_bringup import dryrun
-    from huhr_bringup.scenario import load_scenario
+    from huhr_core.scenario import load_scenario
 
     params = load_params(args.params)
     scenario = load_scenario(args.scenario)

@@ -25,7 +25,7 @@ from huhr_core.hopf import HopfNetwork
 from huhr_core.params import Params
 from huhr_core.pd import pd_torque
 
-from huhr_bringup.scenario import Scenario
+from huhr_core.scenario import Scenario
 
 TRANSITION_START = 34.0  # s, Sec. IV
 TRANSITION_LENGTH = 6.0  # s, Sec. IV

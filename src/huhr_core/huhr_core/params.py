@@ -95,6 +95,17 @@ class Sensors:
     imu_roll_pitch_noise_deg: float = spec("deg", "IMU roll/pitch noise, RMS", ge=0)
     imu_yaw_noise_deg: float = spec("deg", "IMU yaw noise, RMS", ge=0)
     encoder_resolution_deg: float = spec("deg", "hip encoder quantum", ge=0)
+    gyro_noise: float = spec("rad/s", "IMU angular velocity noise, RMS", ge=0)
+    accel_noise: float = spec("m/s^2", "IMU linear acceleration noise, RMS", ge=0)
+    range_noise: float = spec("m", "forward range noise, RMS", ge=0)
+    range_max: float = spec("m", "forward range limit", gt=0)
+
+
+@dataclass(frozen=True)
+class Sim:
+    timestep: float = spec("s", "physics step", gt=0, le=0.002)
+    friction_torsion: float = spec("-", "torsional contact friction", ge=0)
+    friction_rolling: float = spec("-", "rolling contact friction", ge=0)
 
 
 @dataclass(frozen=True)
@@ -147,6 +158,7 @@ class Params:
     thrusters: Thrusters
     hydro: Hydro
     sensors: Sensors
+    sim: Sim
     cpg: Cpg
     gait: Gait
     control: Control
@@ -198,26 +210,29 @@ def _field_type(f: dataclasses.Field[Any]) -> str:
     return t
 
 
-def default_params_file() -> Path:
-    """The parameter file: $HUHR_PARAMS, else huhr_bringup's installed share, else the source tree."""
-    env = os.environ.get(PARAMS_ENV)
-    if env:
-        return Path(env)
+def bringup_dir() -> Path:
+    """huhr_bringup's data folder (config/, scenarios/): its installed share, else the source tree."""
     try:
         from ament_index_python.packages import get_package_share_directory
 
         share = Path(get_package_share_directory("huhr_bringup"))
-        candidate = share / "config" / "huhr.params.yaml"
-        if candidate.is_file():
-            return candidate
+        if (share / "config").is_dir():
+            return share
     except (ImportError, LookupError, ValueError, OSError):
         pass
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        candidate = parent / "src" / "huhr_bringup" / "config" / "huhr.params.yaml"
-        if candidate.is_file():
+    for parent in Path(__file__).resolve().parents:
+        candidate = parent / "src" / "huhr_bringup"
+        if (candidate / "config").is_dir():
             return candidate
-    return Path("src/huhr_bringup/config/huhr.params.yaml")
+    return Path("src/huhr_bringup")
+
+
+def default_params_file() -> Path:
+    """The parameter file: $HUHR_PARAMS, else config/huhr.params.yaml of huhr_bringup."""
+    env = os.environ.get(PARAMS_ENV)
+    if env:
+        return Path(env)
+    return bringup_dir() / "config" / "huhr.params.yaml"
 
 
 def load_params(path: str | os.PathLike[str] | None = None, overrides: Mapping[str, Any] | None = None) -> Params:
@@ -341,6 +356,9 @@ def _check_cross_rules(p: Params) -> None:
         raise ParameterError(p.source, "gait.theta_s0", "must lie in [gait.theta_s_min, gait.theta_s_max]")
     if not g.theta_s2_max >= g.theta_s_max:
         raise ParameterError(p.source, "gait.theta_s2_max", "must be >= gait.theta_s_max")
+    ratio = p.control.period / p.sim.timestep
+    if abs(ratio - round(ratio)) > 1e-9:
+        raise ParameterError(p.source, "sim.timestep", "must divide control.period into whole physics steps")
     if p.legs.capsule_radius >= p.legs.radius:
         raise ParameterError(p.source, "legs.capsule_radius", "must be < legs.radius")
     if p.legs.hip_y <= p.hull.size[1] / 2:

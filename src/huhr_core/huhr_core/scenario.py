@@ -1,6 +1,7 @@
 """Scenarios: a sequence of planes for the robot to walk, transition and climb.
 
-A scenario file (``scenarios/*.yaml``) lists the planes in the order the robot meets them along
+Scenario files live in huhr_bringup (``src/huhr_bringup/scenarios/*.yaml``); this loader is here,
+ROS-free, so that the simulator, the nodes and the tools share it. A scenario file lists the planes in the order the robot meets them along
 the world x axis (ENU). The first plane is the floor (pitch 0); each later plane has a pitch in
 (0, 90] degrees, a ``distance`` along x from the previous plane's start (m), and a friction
 coefficient ``mu``. It also gives the start yaw psi_0, the desired yaw psi_d and the duration.
@@ -16,8 +17,8 @@ from typing import Any
 import yaml
 
 from huhr_core.errors import ScenarioError
+from huhr_core.params import bringup_dir
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,8 @@ class Plane:
 
 @dataclass(frozen=True)
 class Scenario:
+    """A validated scenario: planes in order along world +x, start and desired yaw, duration."""
+
     name: str
     planes: tuple[Plane, ...]
     start_yaw: float
@@ -38,18 +41,22 @@ class Scenario:
     duration: float
     source: str
 
+    @property
+    def pitches(self) -> tuple[float, ...]:
+        return tuple(p.pitch for p in self.planes)
+
+    @property
+    def starts(self) -> tuple[float, ...]:
+        return tuple(p.start for p in self.planes)
+
+    @property
+    def frictions(self) -> tuple[float, ...]:
+        return tuple(p.mu for p in self.planes)
+
 
 def scenario_dirs() -> list[Path]:
-    """Where named scenarios are looked up: the installed share first, then the source tree."""
-    dirs = []
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        dirs.append(Path(get_package_share_directory("huhr_bringup")) / "scenarios")
-    except (ImportError, LookupError, ValueError, OSError):
-        pass
-    dirs.append(SCENARIO_DIR)
-    return dirs
+    """Where named scenarios are looked up: huhr_bringup's scenarios/ (huhr_core.params.bringup_dir)."""
+    return [bringup_dir() / "scenarios"]
 
 
 def resolve(name_or_file: str) -> Path:

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from huhr_core.errors import ScenarioError
-from huhr_bringup.scenario import load_scenario
+from huhr_core.scenario import load_scenario
 
 
 def test_paper_scenario_is_the_experiment() -> None:
