@@ -1,0 +1,158 @@
+"""The MJCF of HUHR, generated from the one parameter file and a scenario.
+
+Nothing here is a number of its own: sizes, masses, limits, positions and directions come from
+huhr_core.params and huhr_core.geometry (converted to REP-103 by huhr_core.frames), and the
+planes from the scenario. Layout, in the Menagerie style: default classes (``hull``, ``leg``,
+``plane``, ``hip``, ``thruster``), named bodies ``base_link`` and ``leg_1`` .. ``leg_6``, hinges
+``hip_1`` .. ``hip_6``, sites ``imu``, ``center_of_buoyancy``, ``range_sensor``, ``T1`` .. ``T8``,
+and named sensors and actuators.
+
+C-leg: a semicircular arc of radius l_r with the hip S at one end, built as a chain of
+``legs.segments`` capsules (convex, so MuJoCo does not fill a concave mesh). The hinge axis is
+base_link +y; the body is built in the q = pi pose (diameter SM pointing down, arc bulging
+backwards), so the paper's hip angle is q = qpos + pi. Legs collide with the planes only, never
+with each other or the hull (mujoco-feasibility: same-side legs would jam).
+
+Planes: each plane of the scenario is an infinite MuJoCo plane through the line where it meets
+the previous one. Pitches increase along +x, so the free space is the intersection of the
+half-spaces above the planes and infinite planes give exactly the terrain. Plane friction wins
+over the legs' (geom priority).
+
+Water: MuJoCo's inertia-box fluid model (density, viscosity) with the current as the medium
+velocity (``option/wind``), and the ``implicitfast`` integrator. Buoyancy is not in the MJCF: the
+simulator applies B at the centre of buoyancy each physics step (huhr_sim_bridge.sim).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from huhr_core import frames
+from huhr_core.geometry import N_LEGS, hip_positions, thruster_layout
+from huhr_core.params import Params
+
+LEG_PLANE_GROUP = 2
+"""contype bit of the robot's geoms and conaffinity bit of the planes: robot-plane only."""
+
+
+def _v(values: Sequence[float]) -> str:
+    return " ".join(f"{float(x):.9g}" for x in values)
+
+
+def arc_points(l_r: float, segments: int) -> np.ndarray:
+    """(segments + 1, 3) points of the C-leg in its body frame at q = pi (hip at the origin)."""
+    alpha = np.linspace(0.0, math.pi, segments + 1)
+    return np.column_stack([-l_r * np.sin(alpha), np.zeros_like(alpha), -l_r * (1.0 - np.cos(alpha))])
+
+
+def plane_anchors(pitches: Sequence[float], starts: Sequence[float]) -> list[tuple[float, float]]:
+    """(x, z) of the line where each plane begins: plane k starts on plane k-1 at x = start_k."""
+    anchors = [(0.0, 0.0)]
+    for k in range(1, len(pitches)):
+        x_prev, z_prev = anchors[-1]
+        z = z_prev + (starts[k] - x_prev) * math.tan(pitches[k - 1])
+        anchors.append((starts[k], z))
+    return anchors
+
+
+def initial_height(p: Params) -> float:
+    """Height of base_link above a plane when the stance legs stand at q = pi (mid-stance)."""
+    return 2.0 * p.legs.radius + p.legs.capsule_radius - p.legs.hip_z
+
+
+def build_mjcf(
+    p: Params,
+    pitches: Sequence[float],
+    starts: Sequence[float],
+    frictions: Sequence[float],
+    current: Sequence[float] = (0.0, 0.0, 0.0),
+) -> str:
+    """The MJCF text of the robot in a world of planes.
+
+    pitches (rad), starts (m along world x) and frictions describe the planes in order; the
+    first is the floor (pitch 0, start 0). ``current`` is the water velocity in world frame.
+    """
+    legs, hull, motor = p.legs, p.hull, p.hip_motor
+    seg_mass = legs.mass / legs.segments
+    sim = p.sim
+    out: list[str] = []
+    add = out.append
+    add('<mujoco model="huhr">')
+    add('  <compiler angle="radian" autolimits="true"/>')
+    add(
+        f'  <option timestep="{sim.timestep:.9g}" integrator="implicitfast" gravity="0 0 {-p.hydro.gravity:.9g}"'
+        f' density="{p.hydro.water_density:.9g}" viscosity="{p.hydro.water_viscosity:.9g}" wind="{_v(current)}"/>'
+    )
+    add('  <visual><global offwidth="640" offheight="480"/></visual>')
+    add("  <default>")
+    add(f'    <default class="hull"><geom type="box" contype="{LEG_PLANE_GROUP}" conaffinity="0" rgba="0.9 0.6 0.1 1"/></default>')
+    add(
+        f'    <default class="leg"><geom type="capsule" size="{legs.capsule_radius:.9g}" contype="{LEG_PLANE_GROUP}"'
+        f' conaffinity="0" condim="3" mass="{seg_mass:.9g}" rgba="0.2 0.2 0.2 1"/></default>'
+    )
+    add(
+        f'    <default class="plane"><geom type="plane" contype="0" conaffinity="{LEG_PLANE_GROUP}" condim="3"'
+        ' priority="1" rgba="0.5 0.6 0.7 1"/></default>'
+    )
+    add(
+        f'    <default class="hip"><joint type="hinge" axis="0 1 0" damping="{motor.damping:.9g}"'
+        f' armature="{motor.armature:.9g}"/></default>'
+    )
+    add('    <default class="thruster"><site type="cylinder" size="0.02 0.01" rgba="0.1 0.4 0.9 1"/></default>')
+    add("  </default>")
+    add("  <worldbody>")
+    add('    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>')
+    for k, ((x, z), pitch, mu) in enumerate(zip(plane_anchors(pitches, starts), pitches, frictions)):
+        normal = (-math.sin(pitch), 0.0, math.cos(pitch))
+        add(
+            f'    <geom name="plane_{k}" class="plane" size="20 20 0.1" pos="{_v((x, 0.0, z))}" zaxis="{_v(normal)}"'
+            f' friction="{mu:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
+        )
+    add(f'    <body name="base_link" pos="0 0 {initial_height(p):.9g}">')
+    add('      <freejoint name="root"/>')
+    add(f'      <geom name="hull" class="hull" size="{_v(np.asarray(hull.size) / 2)}" mass="{hull.mass:.9g}"/>')
+    add('      <site name="imu" size="0.01"/>')
+    r_b = np.asarray(p.hydro.center_of_buoyancy)
+    add(f'      <site name="center_of_buoyancy" pos="{_v(r_b)}" size="0.012" rgba="0 1 0 1"/>')
+    add('      <site name="range_sensor" zaxis="1 0 0" size="0.01"/>')
+    layout = thruster_layout(p)
+    for j, (pos, d) in enumerate(zip(frames.vector_to_ros(layout.positions), frames.vector_to_ros(layout.directions))):
+        add(f'      <site name="T{j + 1}" class="thruster" pos="{_v(pos)}" zaxis="{_v(d)}"/>')
+    pts = arc_points(legs.radius, legs.segments)
+    for i, hip in enumerate(frames.vector_to_ros(hip_positions(p))):
+        add(f'      <body name="leg_{i + 1}" pos="{_v(hip)}">')
+        add(f'        <joint name="hip_{i + 1}" class="hip"/>')
+        for s in range(legs.segments):
+            add(f'        <geom name="leg_{i + 1}_seg_{s}" class="leg" fromto="{_v(pts[s])} {_v(pts[s + 1])}"/>')
+        add("      </body>")
+    add("    </body>")
+    add("  </worldbody>")
+    add("  <actuator>")
+    for i in range(N_LEGS):
+        add(f'    <motor name="hip_{i + 1}_motor" joint="hip_{i + 1}" ctrlrange="{-motor.effort_limit:.9g} {motor.effort_limit:.9g}"/>')
+    lag = p.thrusters.time_constant
+    dyn = f' dyntype="filterexact" dynprm="{lag:.9g}"' if lag > 0 else ""
+    for j in range(len(layout.positions)):
+        add(
+            f'    <general name="T{j + 1}_thrust" site="T{j + 1}" gear="0 0 1 0 0 0"{dyn}'
+            f' ctrlrange="{-p.thrusters.limit:.9g} {p.thrusters.limit:.9g}"/>'
+        )
+    add("  </actuator>")
+    add("  <sensor>")
+    add('    <framequat name="imu_orientation" objtype="site" objname="imu"/>')
+    add('    <gyro name="imu_gyro" site="imu"/>')
+    add('    <accelerometer name="imu_accel" site="imu"/>')
+    for i in range(N_LEGS):
+        add(f'    <jointpos name="hip_{i + 1}_pos" joint="hip_{i + 1}"/>')
+        add(f'    <jointvel name="hip_{i + 1}_vel" joint="hip_{i + 1}"/>')
+    add('    <rangefinder name="wall_range" site="range_sensor"/>')
+    add('    <framepos name="gt_position" objtype="body" objname="base_link"/>')
+    add('    <framelinvel name="gt_linvel" objtype="body" objname="base_link"/>')
+    add("  </sensor>")
+    add("</mujoco>")
+    return "\n".join(out) + "\n"
+
+

@@ -1,0 +1,347 @@
+"""HuhrSim: the MuJoCo stand-in for the robot's IMU, encoders, range sensor and thrusters.
+
+ROS-free, so the bridge node, the in-process reference loop and the physics tests share it. The
+robot moves only through leg contacts, thrusters, buoyancy, drag and gravity: after ``reset`` no
+pose is ever set. Frames are REP-103 (world ENU, body base_link x forward, y left, z up).
+
+Each physics step the simulator applies buoyancy B = buoyancy_ratio * G straight up at the
+centre of buoyancy r_B (through ``xfrc_applied`` on base_link, with its moment about the body's
+centre of mass), so it produces a real righting moment; gravity acts on every body at its own
+centre of mass.
+
+Sensors (what a real driver would publish): the IMU with the paper's noise (roll/pitch
+0.05 deg RMS, yaw 1 deg RMS, applied as a small rotation in the world frame so it stays defined
+on a vertical wall), hip encoders quantised to 0.01 deg (position in [0, 2 pi), the paper's q_i;
+velocity the difference of quantised positions over the control period), and the forward range
+d. Ground truth and leg contacts are for evaluation only. Noise comes from one seeded generator,
+so the same seed and the same commands give the same run, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from huhr_core.errors import HuhrError
+from huhr_core.geometry import N_LEGS, N_THRUSTERS, TRIPOD_B
+from huhr_core.params import Params
+from huhr_core.scenario import Scenario
+from huhr_sim_bridge.mjcf import build_mjcf, initial_height, plane_anchors
+
+JOINT_NAMES = tuple(f"hip_{i + 1}" for i in range(N_LEGS))
+
+
+class CommandError(HuhrError, ValueError):
+    """A command that must not reach MuJoCo: wrong length or non-finite values."""
+
+
+@dataclass(frozen=True)
+class ImuReading:
+    orientation_xyzw: NDArray[np.float64]
+    angular_velocity: NDArray[np.float64]
+    linear_acceleration: NDArray[np.float64]
+    orientation_covariance: tuple[float, ...]
+    angular_velocity_covariance: tuple[float, ...]
+    linear_acceleration_covariance: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class JointReading:
+    names: tuple[str, ...]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class RangeReading:
+    range: float
+    min_range: float
+    max_range: float
+    field_of_view: float
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    position: NDArray[np.float64]
+    orientation_xyzw: NDArray[np.float64]
+    linear_velocity: NDArray[np.float64]
+    angular_velocity: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LegContactReading:
+    in_contact: NDArray[np.bool_]
+    normal_force: NDArray[np.float64]
+    tangential_force: NDArray[np.float64]
+    slip_speed: NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class InitialPose:
+    """Reset pose: base_link position and orientation (x, y, z, w) in the world, and the paper's
+    hip angles q_i. Used only by ``reset``."""
+
+    position: tuple[float, float, float]
+    orientation_xyzw: tuple[float, float, float, float]
+    hip_angles: tuple[float, ...]
+
+    @classmethod
+    def from_euler(cls, position: Sequence[float], yaw: float, pitch: float, roll: float, hip_angles: Sequence[float]) -> InitialPose:
+        """From REP-103 ZYX angles (pitch nose-down positive)."""
+        q = Rotation.from_euler("ZYX", [yaw, pitch, roll]).as_quat()
+        return cls(_tuple(position), _tuple(q), _tuple(hip_angles))
+
+    def with_hip_angles(self, hip_angles: Sequence[float]) -> InitialPose:
+        return InitialPose(self.position, self.orientation_xyzw, _tuple(hip_angles))
+
+
+def _tuple(values: Sequence[float]) -> tuple[float, ...]:
+    return tuple(float(v) for v in values)
+
+
+def default_hip_angles() -> tuple[float, ...]:
+    """Tripod {1, 4, 5} at mid-stance (q = pi), tripod {2, 3, 6} at mid-swing (q = 0)."""
+    q = np.full(N_LEGS, math.pi)
+    q[list(TRIPOD_B)] = 0.0
+    return tuple(float(x) for x in q)
+
+
+def pose_on_plane(p: Params, pitches: Sequence[float], starts: Sequence[float], plane: int, along: float, yaw: float) -> InitialPose:
+    """Standing on plane ``plane``, ``along`` metres up-slope from where it begins, heading ``yaw``
+    in the plane (0 = straight up-slope, or toward +x on the floor)."""
+    x0, z0 = plane_anchors(pitches, starts)[plane]
+    pitch = pitches[plane]
+    up_slope = np.array([math.cos(pitch), 0.0, math.sin(pitch)])
+    normal = np.array([-math.sin(pitch), 0.0, math.cos(pitch)])
+    pos = np.array([x0, 0.0, z0]) + along * up_slope + initial_height(p) * normal
+    # facing up-slope = pitched nose-up by the plane's pitch (REP-103 pitch is nose-down positive);
+    # heading in the plane = rotation about the plane normal
+    rot = Rotation.from_rotvec(yaw * normal) * Rotation.from_euler("ZYX", [0.0, -pitch, 0.0])
+    return InitialPose(_tuple(pos), _tuple(rot.as_quat()), default_hip_angles())
+
+
+class HuhrSim:
+    """MuJoCo HUHR in a world of planes (module docstring)."""
+
+    def __init__(
+        self,
+        params: Params,
+        pitches: Sequence[float] = (0.0,),
+        starts: Sequence[float] = (0.0,),
+        frictions: Sequence[float] = (0.6,),
+        *,
+        seed: int = 0,
+        current: Sequence[float] = (0.0, 0.0, 0.0),
+        start_yaw: float = 0.0,
+        initial_pose: InitialPose | None = None,
+    ) -> None:
+        if not (len(pitches) == len(starts) == len(frictions)) or not pitches:
+            raise ValueError("pitches, starts and frictions must describe the same, non-empty list of planes")
+        self.params = params
+        self.pitches, self.starts = tuple(pitches), tuple(starts)
+        self.xml = build_mjcf(params, pitches, starts, frictions, current)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.control_period = params.control.period
+        self.substeps = int(round(self.control_period / m.opt.timestep))
+        self._body = m.body("base_link").id
+        self._cob = m.site("center_of_buoyancy").id
+        self._range_site = m.site("range_sensor").id
+        self._hip_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in JOINT_NAMES])
+        self._hip_dof = np.array([m.jnt_dofadr[m.joint(n).id] for n in JOINT_NAMES])
+        self._motor = np.array([m.actuator(f"{n}_motor").id for n in JOINT_NAMES])
+        self._thruster = np.array([m.actuator(f"T{j + 1}_thrust").id for j in range(N_THRUSTERS)])
+        self._leg_body = np.array([m.body(f"leg_{i + 1}").id for i in range(N_LEGS)])
+        self._plane_geoms = {m.geom(f"plane_{k}").id for k in range(len(pitches))}
+        names = ("imu_orientation", "imu_gyro", "imu_accel", "wall_range")
+        self._sensor = {name: (m.sensor(name).adr[0], m.sensor(name).dim[0]) for name in names}
+        self.buoyancy = params.buoyancy
+        self.default_pose = initial_pose or InitialPose.from_euler(
+            (0.0, 0.0, initial_height(params)), start_yaw, 0.0, 0.0, default_hip_angles()
+        )
+        self._seed = seed
+        s = params.sensors
+        self._sigma_rp = math.radians(s.imu_roll_pitch_noise_deg)
+        self._sigma_yaw = math.radians(s.imu_yaw_noise_deg)
+        self._quantum = math.radians(s.encoder_resolution_deg)
+        self.reset(seed)
+
+    @classmethod
+    def from_scenario(
+        cls, params: Params, scenario: Scenario, *, seed: int = 0, current: Sequence[float] = (0.0, 0.0, 0.0)
+    ) -> HuhrSim:
+        """The robot on the scenario's floor at the origin, heading its start yaw."""
+        return cls(
+            params, scenario.pitches, scenario.starts, scenario.frictions,
+            seed=seed, current=current, start_yaw=scenario.start_yaw,
+        )
+
+    # ----------------------------------------------------------------------------- state
+    def reset(self, seed: int | None = None, pose: InitialPose | None = None) -> None:
+        """Back to the initial pose at rest, time 0, zero commands, noise re-seeded."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        pose = pose or self.default_pose
+        d.qpos[0:3] = pose.position
+        x, y, z, w = np.asarray(pose.orientation_xyzw) / np.linalg.norm(pose.orientation_xyzw)
+        d.qpos[3:7] = [w, x, y, z]
+        d.qpos[self._hip_qpos] = np.asarray(pose.hip_angles) - math.pi
+        self._disturbance = np.zeros(6)
+        self.time_offset = 0.0
+        self._rng = np.random.default_rng(self._seed if seed is None else seed)
+        mujoco.mj_forward(m, d)
+        self._last_encoder = self._quantise(self._true_hip_angles())
+        self._encoder_velocity = np.zeros(N_LEGS)
+
+    @property
+    def time(self) -> float:
+        """Sim time since reset, s."""
+        return float(self.data.time)
+
+    # ----------------------------------------------------------------------------- commands
+    def _checked(self, values: ArrayLike, n: int, what: str, limit: float) -> NDArray[np.float64]:
+        try:
+            a = np.asarray(values, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise CommandError(f"{what}: not a list of numbers") from None
+        if a.size != n:
+            raise CommandError(f"{what}: expected {n} values, got {a.size}")
+        if not np.all(np.isfinite(a)):
+            raise CommandError(f"{what}: non-finite value in {a.tolist()}")
+        return np.clip(a, -limit, limit)
+
+    def apply_efforts(self, effort: ArrayLike) -> NDArray[np.float64]:
+        """Hip torques (N m) for legs 1..6, clamped to the effort limit; held until changed."""
+        tau = self._checked(effort, N_LEGS, "hip efforts", self.params.hip_motor.effort_limit)
+        self.data.ctrl[self._motor] = tau
+        return tau
+
+    def apply_thrust(self, thrust: ArrayLike) -> NDArray[np.float64]:
+        """Thruster inputs T1..T8 (N), clamped to the thrust limit; each follows with its lag."""
+        t = self._checked(thrust, N_THRUSTERS, "thrust", self.params.thrusters.limit)
+        self.data.ctrl[self._thruster] = t
+        return t
+
+    def apply_disturbance(self, force_world: ArrayLike, torque_world: ArrayLike) -> None:
+        """An external wrench on base_link (world frame, about its centre of mass), held until changed."""
+        f = self._checked(force_world, 3, "disturbance force", math.inf)
+        t = self._checked(torque_world, 3, "disturbance torque", math.inf)
+        self._disturbance = np.concatenate([f, t])
+
+    # ----------------------------------------------------------------------------- stepping
+    def _apply_buoyancy(self) -> None:
+        d = self.data
+        force = np.array([0.0, 0.0, self.buoyancy])
+        lever = d.site_xpos[self._cob] - d.xipos[self._body]
+        d.xfrc_applied[self._body, 0:3] = force + self._disturbance[0:3]
+        d.xfrc_applied[self._body, 3:6] = np.cross(lever, force) + self._disturbance[3:6]
+
+    def step(self) -> None:
+        """Advance one control period (``substeps`` physics steps)."""
+        m, d = self.model, self.data
+        before = self._last_encoder
+        for _ in range(self.substeps):
+            self._apply_buoyancy()
+            mujoco.mj_step(m, d)
+        now = self._quantise(self._true_hip_angles())
+        diff = np.mod(now - before + math.pi, 2 * math.pi) - math.pi
+        self._encoder_velocity = diff / self.control_period
+        self._last_encoder = now
+
+    # ----------------------------------------------------------------------------- sensors
+    def _true_hip_angles(self) -> NDArray[np.float64]:
+        return np.mod(self.data.qpos[self._hip_qpos] + math.pi, 2 * math.pi)
+
+    def _quantise(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self._quantum <= 0:
+            return q
+        return np.mod(np.round(q / self._quantum) * self._quantum, 2 * math.pi)
+
+    def _read(self, name: str) -> NDArray[np.float64]:
+        adr, dim = self._sensor[name]
+        return np.array(self.data.sensordata[adr : adr + dim])
+
+    def imu(self) -> ImuReading:
+        """Orientation of base_link in ENU, body angular velocity and specific force, with noise."""
+        wxyz = self._read("imu_orientation")
+        true = Rotation.from_quat([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
+        noise = self._rng.normal(size=3) * np.array([self._sigma_rp, self._sigma_rp, self._sigma_yaw])
+        noisy = (Rotation.from_rotvec(noise) * true).as_quat()
+        s = self.params.sensors
+        gyro = self._read("imu_gyro") + self._rng.normal(scale=s.gyro_noise, size=3)
+        accel = self._read("imu_accel") + self._rng.normal(scale=s.accel_noise, size=3)
+        return ImuReading(
+            orientation_xyzw=noisy,
+            angular_velocity=gyro,
+            linear_acceleration=accel,
+            orientation_covariance=_diag(self._sigma_rp**2, self._sigma_rp**2, self._sigma_yaw**2),
+            angular_velocity_covariance=_diag(*(3 * [s.gyro_noise**2])),
+            linear_acceleration_covariance=_diag(*(3 * [s.accel_noise**2])),
+        )
+
+    def joints(self) -> JointReading:
+        """Hip encoders: the paper's q_i in [0, 2 pi), quantised, and their rate."""
+        return JointReading(JOINT_NAMES, self._last_encoder.copy(), self._encoder_velocity.copy())
+
+    def wall_distance(self) -> RangeReading:
+        """Forward range d from the centre of mass along body x to the next plane (inf if none)."""
+        s = self.params.sensors
+        raw = float(self._read("wall_range")[0])
+        value = raw + self._rng.normal(scale=s.range_noise) if raw >= 0 else math.inf
+        if value > s.range_max:
+            value = math.inf
+        return RangeReading(range=max(value, 0.0), min_range=0.0, max_range=s.range_max, field_of_view=0.0)
+
+    def ground_truth(self) -> GroundTruth:
+        """Evaluation only: base_link pose and velocity, noise-free."""
+        d = self.data
+        w, x, y, z = d.qpos[3:7]
+        return GroundTruth(
+            position=np.array(d.qpos[0:3]),
+            orientation_xyzw=np.array([x, y, z, w]),
+            linear_velocity=np.array(d.qvel[0:3]),
+            angular_velocity=np.array(d.qvel[3:6]),  # a free joint's angular velocity is in the body frame
+        )
+
+    def leg_contacts(self) -> LegContactReading:
+        """Evaluation only: per leg, contact with any plane, normal and tangential force, slip speed."""
+        m, d = self.model, self.data
+        in_contact = np.zeros(N_LEGS, dtype=bool)
+        normal = np.zeros(N_LEGS)
+        tangential = np.zeros(N_LEGS)
+        slip = np.zeros(N_LEGS)
+        leg_of_body = {int(b): i for i, b in enumerate(self._leg_body)}
+        wrench = np.zeros(6)
+        jacp = np.zeros((3, m.nv))
+        for c in range(d.ncon):
+            con = d.contact[c]
+            g1, g2 = int(con.geom1), int(con.geom2)
+            if g1 in self._plane_geoms:
+                leg_geom = g2
+            elif g2 in self._plane_geoms:
+                leg_geom = g1
+            else:
+                continue
+            leg = leg_of_body.get(int(m.geom_bodyid[leg_geom]))
+            if leg is None:
+                continue
+            mujoco.mj_contactForce(m, d, c, wrench)
+            in_contact[leg] = True
+            normal[leg] += abs(wrench[0])
+            tangential[leg] += math.hypot(wrench[1], wrench[2])
+            mujoco.mj_jac(m, d, jacp, None, con.pos, m.geom_bodyid[leg_geom])
+            v = jacp @ d.qvel
+            n = con.frame[0:3]
+            slip[leg] = max(slip[leg], float(np.linalg.norm(v - (v @ n) * n)))
+        return LegContactReading(in_contact, normal, tangential, slip)
+
+
+def _diag(a: float, b: float, c: float) -> tuple[float, ...]:
+    return (a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, c)
