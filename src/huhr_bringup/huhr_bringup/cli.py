@@ -2,7 +2,8 @@
 
     huhr params [FILE]            check the parameter file and print every value with its unit
     huhr scenario NAME|FILE       check a scenario and print its planes
-    huhr demo [--out DIR]         the controller core, open loop, on the paper scenario
+    huhr sim [--scenario S]       closed loop in one process: huhr_core + MuJoCo, no DDS
+    huhr demo [--out DIR]         the same on the paper's experiment
 
 A user mistake (a bad parameter, a missing file) prints one line naming the file, the key and
 the rule, and exits with status 2. No traceback.
@@ -44,23 +45,31 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
-    from huhr_bringup import dryrun
+def _cmd_sim(args: argparse.Namespace) -> int:
+    import json
+
+    import numpy as np
+
+    from huhr_bringup import figures, inprocess
     from huhr_core.scenario import load_scenario
 
     params = load_params(args.params)
     scenario = load_scenario(args.scenario)
     out = Path(args.out)
-    print("huhr demo: controller core, open loop, prescribed attitude (NOT a simulation).")
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"huhr: closed loop in one process (huhr_core + MuJoCo, no DDS), scenario {scenario.name}")
     start = time.perf_counter()
-    s = dryrun.run(params, scenario, out, duration=args.duration)
+    trace = inprocess.run(params, scenario, duration=args.duration, seed=args.seed, use_range=not args.no_range)
     wall = time.perf_counter() - start
-    print(f"  {s.steps} control steps of {params.control.period * 1000:g} ms in {wall:.2f} s")
-    print(f"  largest support angle (incl. (11) on the wall): {s.theta_s2:.3f} rad")
-    print(f"  hip turns per leg: {s.hip_turns:.2f}  (expected ~ omega * T = {params.cpg.omega * s.steps * params.control.period:.2f})")
-    print(f"  max |tau| = {s.max_effort:.2f} N m (limit {params.hip_motor.effort_limit:g}),"
-          f" max |T| = {s.max_thrust:.2f} N (limit {params.thrusters.limit:g})")
-    print(f"  wrote {s.csv_path}" + (f" and {s.figure_path}" if s.figure_path else ""))
+    summary = inprocess.summary(trace)
+    summary["wall_time_s"] = wall
+    summary["real_time_factor"] = summary["duration_s"] / wall
+    np.savez_compressed(out / "trace.npz", **{k: getattr(trace, k) for k in trace.__dataclass_fields__})
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    paths = figures.write_figures(trace, out, scenario.starts)
+    for key, value in summary.items():
+        print(f"  {key:22s} {value:.3f}")
+    print(f"  wrote {out / 'trace.npz'}, {out / 'summary.json'} and {len(paths)} figures")
     return 0
 
 
@@ -73,12 +82,15 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("scenario", help="check a scenario and print its planes")
     s.add_argument("scenario", help="scenario name (paper, ramp_wall) or file")
     s.set_defaults(func=_cmd_scenario)
-    d = sub.add_parser("demo", help="open-loop controller core on a scenario")
-    d.add_argument("--scenario", default="paper")
-    d.add_argument("--params", default=None, help="parameter file (default: the installed one)")
-    d.add_argument("--out", default="bags/runs/demo", help="output directory")
-    d.add_argument("--duration", type=float, default=None, help="seconds (default: the scenario's)")
-    d.set_defaults(func=_cmd_demo)
+    for name, helptext in (("sim", "closed loop in one process on a scenario"), ("demo", "the paper's experiment (sim on 'paper')")):
+        d = sub.add_parser(name, help=helptext)
+        d.add_argument("--scenario", default="paper", help="scenario name or file")
+        d.add_argument("--params", default=None, help="parameter file (default: the installed one)")
+        d.add_argument("--out", default=f"bags/runs/{name}", help="output directory")
+        d.add_argument("--duration", type=float, default=None, help="sim seconds (default: the scenario's)")
+        d.add_argument("--seed", type=int, default=0, help="sensor-noise seed")
+        d.add_argument("--no-range", action="store_true", help="no range sensor: detect the wall by pitch change")
+        d.set_defaults(func=_cmd_sim)
     return parser
 
 

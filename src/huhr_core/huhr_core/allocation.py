@@ -25,8 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from huhr_core.no_slip import pressing_force, required_pressing, torque_force_components
-from huhr_core.restoring import restoring_wrench
+from huhr_core.attitude import BodyAttitude
+from huhr_core.no_slip import pressing_force, pressing_force_along, required_pressing, torque_force_components
+from huhr_core.params import Params
+from huhr_core.restoring import restoring_wrench, restoring_wrench_from_up
 
 FORCE_AXES = (0, 1, 2)
 MOMENT_AXES = (3, 4, 5)
@@ -119,18 +121,62 @@ def wrench_request(
     buoyancy: float,
     weight: float,
     r_b: ArrayLike,
+    up_body: ArrayLike | None = None,
+    leg_normals: ArrayLike | None = None,
 ) -> NDArray[np.float64]:
     """The body wrench of (17) (transition) or (7) + (8) (climbing), paper body frame.
 
     tau, q: hip torques and angles (6,); stance: a_i (6,); theta, phi: body pitch and roll;
     leg_wall_pitch: theta_bar_i (6,); r_b: centre of buoyancy in the paper body frame.
+    up_body (3,) and leg_normals (6, 3), when given, replace the e_up of (8) and the normals of
+    (5) by their values from the full orientation (exact on a vertical wall).
     """
     stance_mask = np.asarray(stance, dtype=bool)
     f_x, f_y = torque_force_components(tau, q, theta, leg_wall_pitch, l_r)
     f_x = np.where(stance_mask, f_x, 0.0)
     f_y = np.where(stance_mask, f_y, 0.0)
     f_ty = required_pressing(f_x, f_y, mu, margin, min_normal_force)
-    force = pressing_force(f_ty, stance_mask, theta, phi, leg_wall_pitch)
+    if leg_normals is None:
+        force = pressing_force(f_ty, stance_mask, theta, phi, leg_wall_pitch)
+    else:
+        force = pressing_force_along(f_ty, stance_mask, leg_normals)
     m_x = -k_phi * phi if transition else 0.0
     request = np.concatenate([force, [m_x, 0.0, 0.0]])
-    return request - restoring_wrench(theta, phi, buoyancy, weight, r_b)
+    if up_body is None:
+        return request - restoring_wrench(theta, phi, buoyancy, weight, r_b)
+    return request - restoring_wrench_from_up(up_body, buoyancy, weight, r_b)
+
+
+class ThrustPlanner:
+    """The allocator node's logic: (3)-(8), (16), (17) and the allocation, from one parameter set."""
+
+    def __init__(self, params: Params) -> None:
+        from huhr_core.frames import vector_to_paper
+        from huhr_core.geometry import thrust_matrix
+
+        self.params = params
+        self.allocator = Allocator(thrust_matrix(params), params.thrusters.limit)
+        self.r_b = vector_to_paper(params.hydro.center_of_buoyancy)
+        self.rear_preset = np.zeros(self.allocator.n)
+        self.rear_preset[[2, 3]] = params.allocation.transition_rear_thrust
+
+    def update(
+        self,
+        tau: ArrayLike,
+        q: ArrayLike,
+        stance: ArrayLike,
+        attitude: BodyAttitude,
+        leg_wall_pitch: ArrayLike,
+        transition: bool,
+    ) -> AllocationResult:
+        """Thrusts for the hip torques tau, hip angles q and stance flags a_i at this attitude."""
+        p, a = self.params, self.params.allocation
+        walls = np.asarray(leg_wall_pitch, dtype=float)
+        request = wrench_request(
+            tau=tau, q=q, stance=stance, theta=attitude.pitch, phi=attitude.roll, leg_wall_pitch=walls,
+            transition=transition, l_r=p.legs.radius, mu=a.mu, margin=a.normal_force_margin,
+            min_normal_force=a.min_normal_force, k_phi=p.control.k_phi, buoyancy=p.buoyancy, weight=p.weight,
+            r_b=self.r_b, up_body=attitude.up_body,
+            leg_normals=np.array([attitude.normal_in_body(w) for w in walls]),
+        )
+        return self.allocator.allocate(request, preset=self.rear_preset if transition else None)

@@ -52,3 +52,45 @@ def plane_heading(q_xyzw: ArrayLike, plane_pitch: float) -> float:
     up_slope = np.array([c, 0.0, s])
     left = np.array([0.0, 1.0, 0.0])
     return float(np.arctan2(forward @ left, forward @ up_slope))
+
+
+def plane_normal(plane_pitch: float) -> np.ndarray:
+    """Outward unit normal (world, ENU) of a plane of pitch ``plane_pitch`` (module docstring)."""
+    return np.array([-np.sin(plane_pitch), 0.0, np.cos(plane_pitch)])
+
+
+@dataclass(frozen=True)
+class BodyAttitude:
+    """What the controller needs of the orientation, robust up to and on a vertical wall.
+
+    pitch: theta = asin(x_b . up), nose-up positive (the paper's theta; exact at 90 deg).
+    roll: phi = asin(y_b . n), the lean of the body's lateral axis out of the reference plane
+        (on the floor, REP-103 / paper roll for small pitch).
+    heading: psi in the reference plane (``plane_heading``).
+    up_body: the world's up direction in the paper body frame (for (8)).
+    """
+
+    pitch: float
+    roll: float
+    heading: float
+    up_body: np.ndarray
+    rotation: Rotation
+
+    def normal_in_body(self, plane_pitch: float) -> np.ndarray:
+        """Outward normal of a plane in the paper body frame (column 2 of (5), from the full orientation)."""
+        from huhr_core.frames import vector_to_paper
+
+        return vector_to_paper(self.rotation.inv().apply(plane_normal(plane_pitch)))
+
+
+def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float) -> BodyAttitude:
+    """BodyAttitude of a base_link-in-ENU quaternion, relative to the plane of the given pitch."""
+    from huhr_core.frames import vector_to_paper
+
+    rot = Rotation.from_quat(np.asarray(q_xyzw, dtype=float))
+    m = rot.as_matrix()  # columns: body x, y, z in world
+    up = np.array([0.0, 0.0, 1.0])
+    pitch = float(np.arcsin(np.clip(m[:, 0] @ up, -1.0, 1.0)))
+    roll = float(np.arcsin(np.clip(m[:, 1] @ plane_normal(reference_plane_pitch), -1.0, 1.0)))
+    heading = plane_heading(q_xyzw, reference_plane_pitch)
+    return BodyAttitude(pitch, roll, heading, vector_to_paper(rot.inv().apply(up)), rot)

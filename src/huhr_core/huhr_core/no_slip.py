@@ -71,10 +71,16 @@ def pressing_force(
     (6) sums a_i R_i [0, F_Tiy, 0]^T, the reaction each stance leg's plane must supply; the
     thrusters push the other way, so the result is its negative (module note).
     """
-    f_ty = np.asarray(f_ty, dtype=float)
-    a = np.asarray(stance, dtype=float)
-    total = np.zeros(3)
-    for i, pitch in enumerate(np.asarray(leg_wall_pitch, dtype=float)):
-        if a[i] and f_ty[i] != 0.0:
-            total += touchpoint_rotation(theta, phi, float(pitch))[:, 1] * f_ty[i]
-    return -total
+    normals = np.array([touchpoint_rotation(theta, phi, float(p))[:, 1] for p in np.asarray(leg_wall_pitch, dtype=float)])
+    return pressing_force_along(f_ty, stance, normals)
+
+
+def pressing_force_along(f_ty: ArrayLike, stance: ArrayLike, normals: ArrayLike) -> NDArray[np.float64]:
+    """(6) with each leg's plane normal given in body coordinates, shape (6, 3).
+
+    ``pressing_force`` takes the normals from (5); the controller passes them from the full
+    orientation instead (huhr_core.attitude.BodyAttitude.normal_in_body), which is the same
+    where (5) holds and stays exact when the heading is not along the slope.
+    """
+    f = np.asarray(f_ty, dtype=float) * np.asarray(stance, dtype=float)
+    return -(f[:, None] * np.asarray(normals, dtype=float)).sum(axis=0)

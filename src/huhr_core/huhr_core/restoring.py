@@ -34,7 +34,16 @@ def restoring_wrench(
     ``r_b`` is the centre of buoyancy in the paper body frame (convert from the parameter file's
     base_link vector with huhr_core.frames.vector_to_paper).
     """
-    up = up_in_body(theta, phi)
+    return restoring_wrench_from_up(up_in_body(theta, phi), buoyancy, weight, r_b)
+
+
+def restoring_wrench_from_up(up_body: ArrayLike, buoyancy: float, weight: float, r_b: ArrayLike) -> NDArray[np.float64]:
+    """g(t) of (8) from the measured up direction in the paper body frame.
+
+    The same wrench as ``restoring_wrench`` (whose e_up is this vector written with ZYX
+    angles), but defined at any attitude, a vertical wall included.
+    """
+    up = np.asarray(up_body, dtype=float)
     force = (buoyancy - weight) * up
     moment = np.cross(np.asarray(r_b, dtype=float), buoyancy * up)
     return np.concatenate([force, moment])

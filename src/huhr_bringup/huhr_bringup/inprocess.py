@@ -1,0 +1,108 @@
+"""The in-process reference loop: huhr_core's controller closing the loop on HuhrSim, no DDS.
+
+The same logic the nodes run (GaitPlanner, pd_torque, ThrustPlanner, ModeSwitcher), in one
+process and in the order the topics carry it, with the controller reading only the sensors
+(IMU, encoders, range). Ground truth is recorded for evaluation. It is the tuning bench and the
+performance reference of the node set.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from huhr_core.allocation import ThrustPlanner
+from huhr_core.attitude import body_attitude
+from huhr_core.mode import TRANSITION, ModeSwitcher
+from huhr_core.params import Params
+from huhr_core.pd import pd_torque
+from huhr_core.planner import GaitPlanner
+from huhr_core.scenario import Scenario
+from huhr_sim_bridge.sim import HuhrSim
+
+
+@dataclass
+class Trace:
+    """Per control step records of a run (arrays after ``finish``)."""
+
+    t: list = field(default_factory=list)
+    position: list = field(default_factory=list)
+    orientation: list = field(default_factory=list)
+    pitch: list = field(default_factory=list)
+    heading: list = field(default_factory=list)
+    mode: list = field(default_factory=list)
+    wall_index: list = field(default_factory=list)
+    q_desired: list = field(default_factory=list)
+    q: list = field(default_factory=list)
+    effort: list = field(default_factory=list)
+    thrust: list = field(default_factory=list)
+    saturated: list = field(default_factory=list)
+    in_contact: list = field(default_factory=list)
+    normal_force: list = field(default_factory=list)
+    slip: list = field(default_factory=list)
+
+    def finish(self) -> Trace:
+        for name in self.__dataclass_fields__:
+            setattr(self, name, np.asarray(getattr(self, name)))
+        return self
+
+
+def run(params: Params, scenario: Scenario, duration: float | None = None, seed: int = 0, use_range: bool = True) -> Trace:
+    """Run the closed loop for ``duration`` sim seconds (default: the scenario's)."""
+    sim = HuhrSim.from_scenario(params, scenario, seed=seed)
+    switcher = ModeSwitcher(params, scenario.pitches)
+    planner = GaitPlanner(params)
+    thrusts = ThrustPlanner(params)
+    m = params.hip_motor
+    trace = Trace()
+    steps = int(round((duration if duration is not None else scenario.duration) / params.control.period))
+    for _ in range(steps):
+        t = sim.time
+        imu, joints = sim.imu(), sim.joints()
+        rng = sim.wall_distance().range if use_range else None
+        pitch_now = body_attitude(imu.orientation_xyzw, 0.0).pitch
+        mode = switcher.update(t, pitch_now, rng)
+        transition = mode.mode == TRANSITION
+        reference = mode.from_pitch if transition else mode.wall_pitch
+        att = body_attitude(imu.orientation_xyzw, reference)
+        cpg = planner.update(t, att.pitch, att.heading, scenario.desired_yaw, transition, mode.leg_wall_pitch, mode.from_pitch)
+        tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
+        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition)
+        sim.apply_efforts(tau)
+        sim.apply_thrust(alloc.thrust)
+        gt, contacts = sim.ground_truth(), sim.leg_contacts()
+        trace.t.append(t)
+        trace.position.append(gt.position)
+        trace.orientation.append(gt.orientation_xyzw)
+        trace.pitch.append(att.pitch)
+        trace.heading.append(att.heading)
+        trace.mode.append(mode.mode)
+        trace.wall_index.append(mode.wall_index)
+        trace.q_desired.append(cpg.position)
+        trace.q.append(joints.position)
+        trace.effort.append(tau)
+        trace.thrust.append(alloc.thrust)
+        trace.saturated.append(alloc.saturated)
+        trace.in_contact.append(contacts.in_contact)
+        trace.normal_force.append(contacts.normal_force)
+        trace.slip.append(contacts.slip_speed)
+        sim.step()
+    return trace.finish()
+
+
+def summary(trace: Trace) -> dict[str, float]:
+    """Headline figures of a run (evaluation: uses ground truth)."""
+    pos = trace.position
+    trans = np.flatnonzero(trace.mode == TRANSITION)
+    out = {
+        "duration_s": float(trace.t[-1] + (trace.t[1] - trace.t[0])),
+        "final_x_m": float(pos[-1, 0]),
+        "final_z_m": float(pos[-1, 2]),
+        "final_pitch_rad": float(trace.pitch[-1]),
+        "max_wall_index": float(trace.wall_index.max()),
+        "transition_start_s": float(trace.t[trans[0]]) if trans.size else math.nan,
+        "transition_length_s": float(trace.t[trans[-1]] - trace.t[trans[0]]) if trans.size else math.nan,
+    }
+    return out

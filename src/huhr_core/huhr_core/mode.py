@@ -1,0 +1,89 @@
+"""The mode switcher's logic: c1 and c2 of (21), and which plane each leg stands on.
+
+State machine over the planes of a scenario (pitches theta_bar^(0..n-1), increasing):
+
+    CLIMB on plane k --c1--> TRANSITION from k to k+1 --c2--> CLIMB on plane k+1
+
+c1 is (21) on the forward range d when a range sensor is present, else the pitch-rise detector
+of Sec. IV (huhr_core.switching.PitchChangeDetector). During the transition the legs move to the
+next plane front first (Fig. 8): the front legs at c1, the middle legs once the body has pitched
+half-way to the new plane, the rear legs at c2. The body's pitch, not ground truth, decides.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from huhr_core.geometry import FRONT_LEGS, N_LEGS
+from huhr_core.params import Params
+from huhr_core.switching import PitchChangeDetector, c1, c2
+
+CLIMB = 0
+TRANSITION = 1
+MIDDLE_LEGS = (2, 3)
+
+
+@dataclass(frozen=True)
+class ModeOutput:
+    """One step of the switcher: the GaitMode contents."""
+
+    t: float
+    mode: int
+    wall_index: int
+    wall_pitch: float
+    leg_wall_pitch: NDArray[np.float64]
+    c1: bool
+    c2: bool
+    from_pitch: float
+
+
+class ModeSwitcher:
+    """c1/c2 switching over a sequence of planes."""
+
+    def __init__(self, params: Params, plane_pitches: Sequence[float]) -> None:
+        if not plane_pitches:
+            raise ValueError("at least one plane is needed")
+        self.params = params
+        self.pitches = tuple(float(p) for p in plane_pitches)
+        self.k = 0
+        self.mode = CLIMB
+        self.legs = np.full(N_LEGS, self.pitches[0])
+        s = params.switching
+        self.detector = PitchChangeDetector(s.pitch_rise, s.pitch_rise_window)
+
+    def update(self, t: float, pitch: float, distance: float | None) -> ModeOutput:
+        """Advance with the body pitch theta and the range d (None: no range sensor)."""
+        s = self.params.switching
+        rising = self.detector.update(t, pitch) if math.isfinite(pitch) else False
+        has_next = self.k + 1 < len(self.pitches)
+        sig1 = c1(distance, s.distance_threshold) if distance is not None else rising
+        target = self.pitches[self.k + 1] if has_next else self.pitches[self.k]
+        sig2 = c2(pitch, target, s.pitch_threshold)
+        if self.mode == CLIMB and has_next and sig1:
+            self.mode = TRANSITION
+            self.legs[list(FRONT_LEGS)] = target
+        if self.mode == TRANSITION:
+            start = self.pitches[self.k]
+            if pitch >= start + 0.5 * (target - start):
+                self.legs[list(MIDDLE_LEGS)] = target
+            if sig2:
+                self.k += 1
+                self.mode = CLIMB
+                self.legs[:] = target
+                self.detector = PitchChangeDetector(s.pitch_rise, s.pitch_rise_window)
+        wall = self.k + 1 if self.mode == TRANSITION else self.k
+        return ModeOutput(
+            t=t,
+            mode=self.mode,
+            wall_index=wall,
+            wall_pitch=self.pitches[wall],
+            leg_wall_pitch=self.legs.copy(),
+            c1=bool(sig1),
+            c2=bool(sig2),
+            from_pitch=self.pitches[self.k],
+        )

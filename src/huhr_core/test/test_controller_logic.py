@@ -1,0 +1,126 @@
+"""The node logic: GaitPlanner (CPG node), ModeSwitcher (mode-switcher node), ThrustPlanner."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from huhr_core import frames
+from huhr_core.allocation import ThrustPlanner
+from huhr_core.attitude import Attitude, body_attitude, quaternion_from_attitude
+from huhr_core.geometry import thrust_matrix
+from huhr_core.mode import CLIMB, TRANSITION, ModeSwitcher
+from huhr_core.planner import GaitPlanner
+
+WALL = (0.0, math.pi / 2)
+
+
+def test_planner_is_a_function_of_the_stamps(params) -> None:
+    a, b = GaitPlanner(params), GaitPlanner(params)
+    for k in range(200):
+        t = 0.02 * k
+        oa = a.update(t, 0.0, -1.0, 0.0, False, np.zeros(6), 0.0)
+        ob = b.update(t, 0.0, -1.0, 0.0, False, np.zeros(6), 0.0)
+    np.testing.assert_array_equal(oa.position, ob.position)
+    # a repeated stamp does not advance the oscillators
+    again = a.update(t, 0.0, -1.0, 0.0, False, np.zeros(6), 0.0)
+    np.testing.assert_array_equal(again.u, oa.u)
+
+
+def test_planner_targets_are_continuous_and_unwrapped(params) -> None:
+    planner = GaitPlanner(params)
+    first = prev = planner.update(0.0, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0).position
+    for k in range(1, 501):
+        q = planner.update(0.02 * k, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0).position
+        assert np.all(q - prev > -1e-9) and np.all(q - prev < 0.3)
+        prev = q
+    # 10 s at 0.5 Hz: five turns of each hip
+    np.testing.assert_allclose(prev - first, 5 * 2 * np.pi, atol=1e-3)
+
+
+def test_planner_steers_by_eq19_and_shifts_by_eq14(params) -> None:
+    planner = GaitPlanner(params)
+    out = planner.update(0.0, 0.0, 0.5, 0.0, False, np.zeros(6), 0.0)
+    assert np.all(out.support_angle[[0, 2, 4]] > out.support_angle[[1, 3, 5]])
+    walls = np.array([np.pi / 2, np.pi / 2, 0, 0, 0, 0])
+    trans = planner.update(0.0, 0.3, 0.0, 0.0, True, walls, 0.0)
+    np.testing.assert_allclose(trans.delta_theta, walls - 0.3)
+    assert trans.support_angle[:2].min() > trans.support_angle[2:].max()  # (11) on the wall
+
+
+def _drive(switcher: ModeSwitcher, pitches, distances):
+    return [switcher.update(0.02 * k, p, d) for k, (p, d) in enumerate(zip(pitches, distances))]
+
+
+def test_switcher_floor_to_wall(params) -> None:
+    s = params.switching
+    sw = ModeSwitcher(params, WALL)
+    n = 300
+    d = np.concatenate([np.linspace(1.0, 0.3, n // 2), np.full(n // 2, 0.3)])
+    pitch = np.concatenate([np.zeros(n // 2), np.linspace(0, np.pi / 2, n // 2)])
+    outs = _drive(sw, pitch, d)
+    modes = np.array([o.mode for o in outs])
+    first = int(np.argmax(modes == TRANSITION))
+    assert d[first] <= s.distance_threshold and d[first - 1] > s.distance_threshold  # c1 at D
+    o = outs[first]
+    assert o.wall_index == 1 and o.c1
+    np.testing.assert_allclose(o.leg_wall_pitch, [np.pi / 2, np.pi / 2, 0, 0, 0, 0])  # front legs first
+    half = next(x for x in outs[first:] if x.leg_wall_pitch[2] > 0)
+    assert half.leg_wall_pitch[4] == 0.0  # middle before rear
+    end = outs[-1]
+    assert end.mode == CLIMB and end.wall_index == 1
+    np.testing.assert_allclose(end.leg_wall_pitch, np.pi / 2)
+    assert abs(pitch[[o.mode for o in outs].index(CLIMB, first)] - np.pi / 2) <= s.pitch_threshold + 1e-9
+
+
+def test_switcher_several_planes(params) -> None:
+    sw = ModeSwitcher(params, (0.0, np.pi / 4, np.pi / 2))
+    seen = set()
+    for k in range(600):
+        stage = k // 200
+        pitch = [0.0, np.pi / 4, np.pi / 2][stage]
+        d = 0.1 if (k % 200) > 100 else 3.0
+        seen.add((sw.update(0.02 * k, pitch, d).wall_index, sw.mode))
+    assert (1, TRANSITION) in seen and (1, CLIMB) in seen and (2, CLIMB) in seen
+    assert sw.k == 2
+
+
+def test_switcher_falls_back_to_pitch_change_without_range(params) -> None:
+    sw = ModeSwitcher(params, WALL)
+    outs = _drive(sw, np.concatenate([np.zeros(100), np.linspace(0, 0.6, 60)]), [None] * 160)
+    modes = [o.mode for o in outs]
+    assert modes[99] == CLIMB
+    assert TRANSITION in modes[100:]
+
+
+def test_switcher_ignores_a_bad_range(params) -> None:
+    sw = ModeSwitcher(params, WALL)
+    for k, d in enumerate([float("nan"), -1.0, float("inf")]):
+        assert sw.update(0.02 * k, 0.0, d).mode == CLIMB
+
+
+@pytest.mark.parametrize(("pitch", "walls"), [(0.0, np.zeros(6)), (np.pi / 2, np.full(6, np.pi / 2))])
+def test_thrust_planner_presses_onto_the_plane(params, pitch: float, walls) -> None:
+    planner = ThrustPlanner(params)
+    q = quaternion_from_attitude(Attitude(0.0, pitch, 0.3))
+    att = body_attitude(q, float(walls[0]))
+    stance = np.array([1, 0, 0, 1, 1, 0], dtype=bool)
+    res = planner.update(np.full(6, 2.0), np.full(6, np.pi), stance, att, walls, transition=False)
+    from scipy.spatial.transform import Rotation
+
+    force_world = Rotation.from_quat(q).apply(frames.vector_to_ros((thrust_matrix(params) @ res.thrust)[:3]))
+    normal = np.array([-np.sin(walls[0]), 0.0, np.cos(walls[0])])
+    assert force_world @ normal < -3 * params.allocation.min_normal_force  # into the plane
+    assert np.all(np.abs(res.thrust) <= params.thrusters.limit)
+
+
+def test_thrust_planner_adds_rear_thrust_in_transition(params) -> None:
+    planner = ThrustPlanner(params)
+    att = body_attitude(quaternion_from_attitude(Attitude(0.0, 0.4, 0.0)), 0.0)
+    walls = np.array([np.pi / 2, np.pi / 2, 0, 0, 0, 0])
+    stance = np.zeros(6, dtype=bool)
+    climb = planner.update(np.zeros(6), np.full(6, np.pi), stance, att, walls, transition=False)
+    trans = planner.update(np.zeros(6), np.full(6, np.pi), stance, att, walls, transition=True)
+    np.testing.assert_allclose(trans.requested - climb.requested, thrust_matrix(params) @ planner.rear_preset, atol=1e-9)
