@@ -40,7 +40,8 @@ def test_walks_forward_to_the_wall(trace) -> None:
     assert start > 0
     speed = (trace.position[start, 0] - trace.position[0, 0]) / trace.t[start]
     assert 0.05 < speed < 0.3  # m/s; the gait's nominal 2 l_x omega is 0.13 m/s
-    assert trace.position[start, 0] > 1.5 - 0.45  # the front legs are at the wall
+    d_switch = load_params().switching.distance_threshold
+    assert trace.position[start, 0] > 1.5 - d_switch - 0.1  # c1 of (21): the range reached D
 
 
 def test_transitions_and_climbs_the_wall(trace) -> None:
@@ -62,3 +63,19 @@ def test_commands_stay_finite_and_within_limits(trace) -> None:
     assert np.all(np.isfinite(trace.effort)) and np.all(np.isfinite(trace.thrust))
     assert np.max(np.abs(trace.effort)) <= p.hip_motor.effort_limit
     assert np.max(np.abs(trace.thrust)) <= p.thrusters.limit
+
+
+def test_without_a_range_sensor_the_pitch_change_starts_the_transition(tmp_path) -> None:
+    """Sec. IV: no range sensor; the wall is noticed by the sudden pitch change."""
+    f = tmp_path / "short_wall.yaml"
+    f.write_text(
+        "name: short_wall\n"
+        "planes:\n  - {pitch_deg: 0, mu: 0.6}\n  - {pitch_deg: 90, distance: 1.5, mu: 0.6}\n"
+        "start: {yaw: 0.0}\ndesired_yaw: 0.0\nduration: 26.0\n"
+    )
+    tr = run(load_params(), load_scenario(str(f)), use_range=False)
+    trans = np.flatnonzero(tr.mode == TRANSITION)
+    assert trans.size
+    assert tr.position[trans[0], 0] > 1.5 - 0.5  # not a false alarm on the floor: the legs are at the wall
+    climb = np.flatnonzero((tr.mode == CLIMB) & (tr.wall_index == 1))
+    assert climb.size and tr.position[-1, 2] - tr.position[climb[0], 2] > 0.3

@@ -19,8 +19,10 @@ half-spaces above the planes and infinite planes give exactly the terrain. Plane
 over the legs' (geom priority).
 
 Water: MuJoCo's inertia-box fluid model (density, viscosity) with the current as the medium
-velocity (``option/wind``), and the ``implicitfast`` integrator. Buoyancy is not in the MJCF: the
-simulator applies B at the centre of buoyancy each physics step (huhr_sim_bridge.sim).
+velocity (``option/wind``), and the ``implicitfast`` integrator. Buoyancy B is the actuator
+``buoyancy``: a site actuator at ``center_of_buoyancy`` whose gear is expressed in the world
+frame (``refsite``), held at B by the simulator. It acts at r_B, never at the centre of mass, so
+it produces the real righting moment (no gravcomp).
 """
 
 from __future__ import annotations
@@ -105,6 +107,7 @@ def build_mjcf(
     add("  </default>")
     add("  <worldbody>")
     add('    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>')
+    add('    <site name="world_origin" size="0.01"/>')
     for k, ((x, z), pitch, mu) in enumerate(zip(plane_anchors(pitches, starts), pitches, frictions)):
         normal = (-math.sin(pitch), 0.0, math.cos(pitch))
         add(
@@ -140,6 +143,12 @@ def build_mjcf(
             f'    <general name="T{j + 1}_thrust" site="T{j + 1}" gear="0 0 1 0 0 0"{dyn}'
             f' ctrlrange="{-p.thrusters.limit:.9g} {p.thrusters.limit:.9g}"/>'
         )
+    # Buoyancy: a constant force B along world +z (refsite = world) acting at the centre of
+    # buoyancy, so MuJoCo applies it and its righting moment inside every physics step.
+    add(
+        f'    <general name="buoyancy" site="center_of_buoyancy" refsite="world_origin" gear="0 0 1 0 0 0"'
+        f' ctrlrange="0 {2 * p.buoyancy:.9g}"/>'
+    )
     add("  </actuator>")
     add("  <sensor>")
     add('    <framequat name="imu_orientation" objtype="site" objname="imu"/>')

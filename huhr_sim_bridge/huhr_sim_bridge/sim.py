@@ -4,10 +4,9 @@ ROS-free, so the bridge node, the in-process reference loop and the physics test
 robot moves only through leg contacts, thrusters, buoyancy, drag and gravity: after ``reset`` no
 pose is ever set. Frames are REP-103 (world ENU, body base_link x forward, y left, z up).
 
-Each physics step the simulator applies buoyancy B = buoyancy_ratio * G straight up at the
-centre of buoyancy r_B (through ``xfrc_applied`` on base_link, with its moment about the body's
-centre of mass), so it produces a real righting moment; gravity acts on every body at its own
-centre of mass.
+Buoyancy B = buoyancy_ratio * G acts straight up at the centre of buoyancy r_B (the MJCF's
+``buoyancy`` actuator, world-frame gear, held at B), so it produces a real righting moment;
+gravity acts on every body at its own centre of mass.
 
 Sensors (what a real driver would publish): the IMU with the paper's noise (roll/pitch
 0.05 deg RMS, yaw 1 deg RMS, applied as a small rotation in the world frame so it stays defined
@@ -152,17 +151,16 @@ class HuhrSim:
         self.control_period = params.control.period
         self.substeps = int(round(self.control_period / m.opt.timestep))
         self._body = m.body("base_link").id
-        self._cob = m.site("center_of_buoyancy").id
         self._range_site = m.site("range_sensor").id
         self._hip_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in JOINT_NAMES])
         self._hip_dof = np.array([m.jnt_dofadr[m.joint(n).id] for n in JOINT_NAMES])
         self._motor = np.array([m.actuator(f"{n}_motor").id for n in JOINT_NAMES])
         self._thruster = np.array([m.actuator(f"T{j + 1}_thrust").id for j in range(N_THRUSTERS)])
+        self._buoyancy = m.actuator("buoyancy").id
         self._leg_body = np.array([m.body(f"leg_{i + 1}").id for i in range(N_LEGS)])
         self._plane_geoms = {m.geom(f"plane_{k}").id for k in range(len(pitches))}
         names = ("imu_orientation", "imu_gyro", "imu_accel", "wall_range")
         self._sensor = {name: (m.sensor(name).adr[0], m.sensor(name).dim[0]) for name in names}
-        self.buoyancy = params.buoyancy
         self.default_pose = initial_pose or InitialPose.from_euler(
             (0.0, 0.0, initial_height(params)), start_yaw, 0.0, 0.0, default_hip_angles()
         )
@@ -193,8 +191,7 @@ class HuhrSim:
         x, y, z, w = np.asarray(pose.orientation_xyzw) / np.linalg.norm(pose.orientation_xyzw)
         d.qpos[3:7] = [w, x, y, z]
         d.qpos[self._hip_qpos] = np.asarray(pose.hip_angles) - math.pi
-        self._disturbance = np.zeros(6)
-        self.time_offset = 0.0
+        d.ctrl[self._buoyancy] = self.params.buoyancy
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
         mujoco.mj_forward(m, d)
         self._last_encoder = self._quantise(self._true_hip_angles())
@@ -233,23 +230,19 @@ class HuhrSim:
         """An external wrench on base_link (world frame, about its centre of mass), held until changed."""
         f = self._checked(force_world, 3, "disturbance force", math.inf)
         t = self._checked(torque_world, 3, "disturbance torque", math.inf)
-        self._disturbance = np.concatenate([f, t])
+        self.data.xfrc_applied[self._body, 0:3] = f
+        self.data.xfrc_applied[self._body, 3:6] = t
+
+    def set_buoyancy(self, force: float) -> None:
+        """Override B (N), for tests and what-if runs; ``reset`` restores the parameter file's."""
+        self.data.ctrl[self._buoyancy] = float(force)
 
     # ----------------------------------------------------------------------------- stepping
-    def _apply_buoyancy(self) -> None:
-        d = self.data
-        force = np.array([0.0, 0.0, self.buoyancy])
-        lever = d.site_xpos[self._cob] - d.xipos[self._body]
-        d.xfrc_applied[self._body, 0:3] = force + self._disturbance[0:3]
-        d.xfrc_applied[self._body, 3:6] = np.cross(lever, force) + self._disturbance[3:6]
-
     def step(self) -> None:
         """Advance one control period (``substeps`` physics steps)."""
         m, d = self.model, self.data
         before = self._last_encoder
-        for _ in range(self.substeps):
-            self._apply_buoyancy()
-            mujoco.mj_step(m, d)
+        mujoco.mj_step(m, d, nstep=self.substeps)
         now = self._quantise(self._true_hip_angles())
         diff = np.mod(now - before + math.pi, 2 * math.pi) - math.pi
         self._encoder_velocity = diff / self.control_period

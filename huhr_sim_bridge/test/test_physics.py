@@ -73,7 +73,7 @@ def test_2_each_thruster_produces_its_ct_column(params) -> None:
     for j in range(8):
         sim = mid_water(params)
         sim.model.opt.gravity[:] = 0.0
-        sim.buoyancy = 0.0
+        sim.set_buoyancy(0.0)
         command = np.zeros(8)
         command[j] = 10.0
         sim.apply_thrust(command)
@@ -81,8 +81,9 @@ def test_2_each_thruster_produces_its_ct_column(params) -> None:
             sim.step()
         d = sim.data
         rot = Rotation.from_quat(sim.ground_truth().orientation_xyzw)
-        force_body = rot.inv().apply(d.qfrc_actuator[0:3])  # free joint: world-frame force
-        torque_body = np.array(d.qfrc_actuator[3:6])  # free joint: body-frame torque about base_link
+        qfrc = d.qfrc_actuator  # only the thruster acts: no gravity, buoyancy off, hips unpowered
+        force_body = rot.inv().apply(qfrc[0:3])  # free joint: world-frame force
+        torque_body = np.array(qfrc[3:6])  # free joint: body-frame torque about base_link
         measured = frames.wrench_to_paper(np.concatenate([force_body, torque_body])) / 10.0
         column = expected[:, j]
         assert np.linalg.norm(measured - column) <= 0.02 * np.linalg.norm(column), j

@@ -75,7 +75,9 @@
       min_normal_force: 2.0           # N per stance leg even at zero torque, chosen
       transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper
     switching:
-      distance_threshold: 0.35        # D of (21), m, chosen
+      distance_threshold: 0.5         # D of (21), m, chosen: front legs reach a 45-90 deg plane here
       pitch_threshold: 0.1            # vartheta of (21), rad, chosen
-      pitch_rise: 0.15                # rad, c1 fallback without range sensor (Sec. IV), chosen
+      pitch_rise: 0.3                 # rad, c1 fallback without range sensor (Sec. IV), chosen above the gait wobble
       pitch_rise_window: 2.0          # s, window of that pitch-rise detector, chosen
+      middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
+      rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen

@@ -65,8 +65,7 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         pitch_now = body_attitude(imu.orientation_xyzw, 0.0).pitch
         mode = switcher.update(t, pitch_now, rng)
         transition = mode.mode == TRANSITION
-        reference = mode.from_pitch if transition else mode.wall_pitch
-        att = body_attitude(imu.orientation_xyzw, reference)
+        att = body_attitude(imu.orientation_xyzw, mode.reference_pitch(pitch_now))
         cpg = planner.update(t, att.pitch, att.heading, scenario.desired_yaw, transition, mode.leg_wall_pitch, mode.from_pitch)
         tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
         alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition)

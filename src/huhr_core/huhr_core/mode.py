@@ -6,8 +6,9 @@ State machine over the planes of a scenario (pitches theta_bar^(0..n-1), increas
 
 c1 is (21) on the forward range d when a range sensor is present, else the pitch-rise detector
 of Sec. IV (huhr_core.switching.PitchChangeDetector). During the transition the legs move to the
-next plane front first (Fig. 8): the front legs at c1, the middle legs once the body has pitched
-half-way to the new plane, the rear legs at c2. The body's pitch, not ground truth, decides.
+next plane front first (Fig. 8): the front legs at c1, the middle and rear legs once the body
+has pitched the fractions ``switching.middle_legs_at`` and ``switching.rear_legs_at`` of the way
+to the new plane (the rear legs at c2 at the latest). The body's pitch, not ground truth, decides.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from huhr_core.switching import PitchChangeDetector, c1, c2
 CLIMB = 0
 TRANSITION = 1
 MIDDLE_LEGS = (2, 3)
+REAR_LEGS = (4, 5)
 
 
 @dataclass(frozen=True)
@@ -40,6 +42,16 @@ class ModeOutput:
     c1: bool
     c2: bool
     from_pitch: float
+
+    def reference_pitch(self, body_pitch: float) -> float:
+        """The plane the heading and roll are measured in: the current plane, or in a transition
+        whichever of the two planes lies nearer to the body's pitch. The heading in a plane is
+        singular only 90 degrees away from it, so this choice never comes within 45 degrees."""
+        if self.mode != TRANSITION:
+            return self.wall_pitch
+        if abs(body_pitch - self.wall_pitch) < abs(body_pitch - self.from_pitch):
+            return self.wall_pitch
+        return self.from_pitch
 
 
 class ModeSwitcher:
@@ -69,8 +81,10 @@ class ModeSwitcher:
             self.legs[list(FRONT_LEGS)] = target
         if self.mode == TRANSITION:
             start = self.pitches[self.k]
-            if pitch >= start + 0.5 * (target - start):
+            if pitch >= start + s.middle_legs_at * (target - start):
                 self.legs[list(MIDDLE_LEGS)] = target
+            if pitch >= start + s.rear_legs_at * (target - start):
+                self.legs[list(REAR_LEGS)] = target
             if sig2:
                 self.k += 1
                 self.mode = CLIMB

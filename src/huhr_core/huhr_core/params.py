@@ -146,6 +146,8 @@ class Switching:
     pitch_threshold: float = spec("rad", "vartheta of (21)", gt=0)
     pitch_rise: float = spec("rad", "pitch rise that stands in for c1 without a range sensor", gt=0)
     pitch_rise_window: float = spec("s", "time window of the pitch-rise detector", gt=0)
+    middle_legs_at: float = spec("-", "fraction of the pitch change at which the middle legs change plane", gt=0, lt=1)
+    rear_legs_at: float = spec("-", "fraction of the pitch change at which the rear legs change plane", gt=0, le=1)
 
 
 @dataclass(frozen=True)
@@ -356,6 +358,8 @@ def _check_cross_rules(p: Params) -> None:
         raise ParameterError(p.source, "gait.theta_s0", "must lie in [gait.theta_s_min, gait.theta_s_max]")
     if not g.theta_s2_max >= g.theta_s_max:
         raise ParameterError(p.source, "gait.theta_s2_max", "must be >= gait.theta_s_max")
+    if not p.switching.middle_legs_at <= p.switching.rear_legs_at:
+        raise ParameterError(p.source, "switching.middle_legs_at", "must be <= switching.rear_legs_at (front to rear, Fig. 8)")
     ratio = p.control.period / p.sim.timestep
     if abs(ratio - round(ratio)) > 1e-9:
         raise ParameterError(p.source, "sim.timestep", "must divide control.period into whole physics steps")
