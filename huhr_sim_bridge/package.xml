@@ -12,6 +12,13 @@
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>huhr_msgs</depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>huhr_core</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- MuJoCo (PyPI: mujoco) has no rosdep key we rely on; it is installed from
        requirements/requirements.txt by `make setup`. Offscreen rendering uses

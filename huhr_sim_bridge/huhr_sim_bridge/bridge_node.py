@@ -1,0 +1,574 @@
+"""The sim bridge node ``sim_bridge``: HUHR's MuJoCo model on the ROS 2 graph.
+
+It stands where a real HUHR driver would: it publishes the IMU, the hip encoders and the forward
+range, takes hip torques and thrusts, and is the clock of the run (``/clock``, sim time). All
+physics lives in :mod:`huhr_sim_bridge.sim`; all message building and command validation in
+:mod:`huhr_sim_bridge.convert`. This module only wires them to topics and runs the step loop.
+
+    ros2 run huhr_sim_bridge bridge_node --ros-args -p mode:=lockstep -p duration:=10.0
+    python -m huhr_sim_bridge.bridge_node --ros-args -r __ns:=/robot2
+
+Topic names are relative (default namespace ``/huhr``), except ``/clock`` and ``/diagnostics``.
+
+Loop, with one single-threaded executor and no locks. For step k (sim time t_k = k * period,
+counted in integer nanoseconds so stamps are exact):
+
+1. apply the commands, step the physics one control period (after k = 0);
+2. publish ``/clock`` = t_k, then the sensors and the evaluation topics, all stamped t_k;
+3. lockstep: spin until a valid HipEfforts AND a valid ThrusterCommand stamped exactly t_k have
+   arrived, or ``lockstep_timeout`` wall seconds pass; on a timeout, report on ``/diagnostics``
+   (WARN), hold the last command for what did not come, and step anyway.
+   realtime: spin until the next wall tick (period / real_time_factor) and step with the latest
+   valid commands.
+
+Parameters, topics and services are listed in the README section of the bridge.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import InvalidParameterValueException, ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState, Range
+from std_srvs.srv import Trigger
+
+from huhr_core.errors import HuhrError, ParameterError
+from huhr_msgs.msg import HipEfforts, LegContacts, ThrusterCommand
+from huhr_sim_bridge import convert
+
+NODE_NAME = "sim_bridge"
+DEFAULT_NAMESPACE = "/huhr"
+MODES = ("lockstep", "realtime")
+SETTLE_S = 0.3
+"""Wall seconds of extra discovery after the controller is first seen (lockstep start)."""
+EXIT_LINGER_S = 0.3
+"""Wall seconds spent spinning after the last message, so that it is delivered before exit."""
+TIMING_WINDOW = 2000
+"""Steps kept for the step-time percentiles on /diagnostics."""
+
+QOS_RELIABLE_10 = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
+)
+"""Sensors, evaluation topics, commands, /clock and /diagnostics: reliable, volatile, keep last 10."""
+
+
+# --- parameters --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BridgeConfig:
+    params_file: str
+    scenario: str
+    seed: int
+    mode: str
+    real_time_factor: float
+    lockstep_timeout: float
+    duration: float
+    current: tuple[float, float, float]
+    wait_for_controller: float
+    publish_clock: bool
+    diagnostics_period: float
+
+
+def _float_range(lo: float, hi: float) -> list[FloatingPointRange]:
+    return [FloatingPointRange(from_value=lo, to_value=hi, step=0.0)]
+
+
+def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
+    """name -> (default, descriptor, type rule, range rule), the rules as the error message words them."""
+    from huhr_core.params import default_params_file
+
+    def d(ptype: int, text: str, **kw: Any) -> ParameterDescriptor:
+        return ParameterDescriptor(type=ptype, description=text, read_only=True, **kw)
+
+    return {
+        "params_file": (
+            str(default_params_file()),
+            d(ParameterType.PARAMETER_STRING, "robot parameter file (ROS 2 params-file format) the MuJoCo model is built from"),
+            "must be a path (string)", "",
+        ),
+        "scenario": (
+            "paper",
+            d(ParameterType.PARAMETER_STRING, "scenario name (paper, ramp_wall, ...) or scenario file: the planes of the world"),
+            "must be a scenario name or file (string)", "",
+        ),
+        "seed": (
+            0,
+            d(ParameterType.PARAMETER_INTEGER, "seed of the sensor noise; reset restarts from it",
+              integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)]),
+            "must be an integer", "must lie in [0, 2147483647]",
+        ),
+        "mode": (
+            "lockstep",
+            d(ParameterType.PARAMETER_STRING, "lockstep: wait for the commands stamped for each step; realtime: run on a wall clock",
+              additional_constraints="one of: lockstep, realtime"),
+            "must be a string, 'lockstep' or 'realtime'", "",
+        ),
+        "real_time_factor": (
+            1.0,
+            d(ParameterType.PARAMETER_DOUBLE, "realtime mode: sim seconds per wall second", floating_point_range=_float_range(0.01, 100.0)),
+            "must be a float (write 2.0, not 2)", "must lie in [0.01, 100]",
+        ),
+        "lockstep_timeout": (
+            1.0,
+            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds to wait for the commands of a step before stepping without them",
+              floating_point_range=_float_range(0.001, 600.0)),
+            "must be a float in s (write 1.0, not 1)", "must lie in [0.001, 600] s",
+        ),
+        "duration": (
+            0.0,
+            d(ParameterType.PARAMETER_DOUBLE, "sim seconds to run, then exit 0; 0 runs until shut down",
+              floating_point_range=_float_range(0.0, 1.0e9)),
+            "must be a float in s (write 2.0, not 2)", "must be >= 0 s",
+        ),
+        "current": (
+            [0.0, 0.0, 0.0],
+            d(ParameterType.PARAMETER_DOUBLE_ARRAY, "water current velocity in world (ENU), m/s", additional_constraints="3 finite floats"),
+            "must be an array of 3 floats, e.g. [0.1, 0.0, 0.0]", "",
+        ),
+        "wait_for_controller": (
+            10.0,
+            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds to wait at start for publishers on hip_efforts and thrust "
+              "and a subscriber on imu or joint_states; 0 starts at once", floating_point_range=_float_range(0.0, 3600.0)),
+            "must be a float in s (write 5.0, not 5)", "must lie in [0, 3600] s",
+        ),
+        "diagnostics_period": (
+            1.0,
+            d(ParameterType.PARAMETER_DOUBLE, "wall seconds between /diagnostics reports (a lockstep timeout also reports at once)",
+              floating_point_range=_float_range(0.05, 60.0)),
+            "must be a float in s (write 1.0, not 1)", "must lie in [0.05, 60] s",
+        ),
+        "publish_clock": (
+            True,
+            d(ParameterType.PARAMETER_BOOL, "publish /clock; with several bridges in one ROS domain let only one publish it"),
+            "must be true or false", "",
+        ),
+    }
+
+
+def declare_and_read(node: Node) -> BridgeConfig:
+    """Declare every parameter with its descriptor and read them; ParameterError on a bad one."""
+    source = f"{node.get_fully_qualified_name()} (ROS parameters)"
+    values: dict[str, Any] = {}
+    for name, (default, descriptor, type_rule, range_rule) in _parameter_table().items():
+        try:
+            values[name] = node.declare_parameter(name, default, descriptor).value
+        except InvalidParameterValueException:
+            raise ParameterError(source, name, f"{range_rule or type_rule}{_override_text(node, name)}") from None
+        except ParameterException:
+            raise ParameterError(source, name, f"{type_rule}{_override_text(node, name)}") from None
+    mode = values["mode"]
+    if mode not in MODES:
+        raise ParameterError(source, "mode", f"must be 'lockstep' or 'realtime', got {mode!r}")
+    current = tuple(float(c) for c in values["current"])
+    if len(current) != 3 or not all(math.isfinite(c) for c in current):
+        raise ParameterError(source, "current", f"must be 3 finite floats, got {list(values['current'])}")
+    for name in ("params_file", "scenario"):
+        if not values[name]:
+            raise ParameterError(source, name, "must not be empty")
+    return BridgeConfig(
+        params_file=values["params_file"],
+        scenario=values["scenario"],
+        seed=int(values["seed"]),
+        mode=mode,
+        real_time_factor=float(values["real_time_factor"]),
+        lockstep_timeout=float(values["lockstep_timeout"]),
+        duration=float(values["duration"]),
+        current=current,  # type: ignore[arg-type]
+        wait_for_controller=float(values["wait_for_controller"]),
+        publish_clock=bool(values["publish_clock"]),
+        diagnostics_period=float(values["diagnostics_period"]),
+    )
+
+
+def _override_text(node: Node, name: str) -> str:
+    """', got VALUE' for a parameter given on the command line or in a file, else ''."""
+    override = getattr(node, "_parameter_overrides", {}).get(name)  # rclpy keeps the raw overrides here
+    return f", got {override.value!r}" if override is not None else ""
+
+
+# --- the node ---------------------------------------------------------------------------------
+
+class _Counters:
+    """What the bridge reports on /diagnostics."""
+
+    def __init__(self) -> None:
+        self.rejected = {"hip_efforts": 0, "thrust": 0, "disturbance": 0}
+        self.stale = {"hip_efforts": 0, "thrust": 0}
+        self.lockstep_timeouts = 0
+        self.realtime_overruns = 0
+        self.steps = 0
+        self.resets = 0
+        self.last_rejection = ""
+        self.last_timeout = ""
+
+    def total_bad(self) -> int:
+        return sum(self.rejected.values()) + self.lockstep_timeouts
+
+
+class SimBridge(Node):
+    """Construct, then :meth:`start` (reads parameters, builds the sim), then :meth:`run`."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
+        super().__init__(NODE_NAME, **kwargs)
+        self.cfg: BridgeConfig | None = None
+        self.sim: Any = None
+        self.counters = _Counters()
+        self._paused = False
+        self._k = 0
+        self._period_ns = 0
+        self._need_publish = True
+        self._restart_wait = True
+        # Lockstep: the commands stamped for the current step; both modes: what was applied last.
+        self._pending_efforts: np.ndarray | None = None
+        self._pending_thrust: np.ndarray | None = None
+        self._held_efforts = np.zeros(convert.N_LEGS)
+        self._held_thrust = np.zeros(convert.N_THRUSTERS)
+        self._applied_efforts = np.zeros(convert.N_LEGS)
+        self._step_times: deque[float] = deque(maxlen=TIMING_WINDOW)
+        self._physics_times: deque[float] = deque(maxlen=TIMING_WINDOW)
+        self._last_diag_wall = 0.0
+        self._diag_bad_seen = 0
+
+    # --- setup ---
+
+    def start(self) -> None:
+        """Read the parameters, load the files, build the sim and the ROS interfaces.
+
+        Raises HuhrError (naming file, key and rule) on a bad parameter or file."""
+        from huhr_core.params import load_params
+        from huhr_core.scenario import load_scenario
+        from huhr_sim_bridge.sim import HuhrSim
+
+        self.cfg = cfg = declare_and_read(self)
+        params = load_params(cfg.params_file)
+        scenario = load_scenario(cfg.scenario)
+        self.sim = HuhrSim.from_scenario(params, scenario, seed=cfg.seed, current=cfg.current)
+        try:
+            self._period_ns = convert.period_ns(self.sim.control_period)
+        except ValueError as exc:
+            raise ParameterError(params.source, "control.period", str(exc)) from None
+
+        q = QOS_RELIABLE_10
+        self._pub_clock = self.create_publisher(Clock, "/clock", q) if cfg.publish_clock else None
+        self._pub_imu = self.create_publisher(Imu, "imu", q)
+        self._pub_joints = self.create_publisher(JointState, "joint_states", q)
+        self._pub_range = self.create_publisher(Range, "wall_distance", q)
+        self._pub_truth = self.create_publisher(Odometry, "sim/ground_truth", q)
+        self._pub_contacts = self.create_publisher(LegContacts, "sim/leg_contacts", q)
+        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", q)
+        self._sub_efforts = self.create_subscription(HipEfforts, "hip_efforts", self._on_efforts, q)
+        self._sub_thrust = self.create_subscription(ThrusterCommand, "thrust", self._on_thrust, q)
+        self._sub_dist = self.create_subscription(WrenchStamped, "disturbance", self._on_disturbance, q)
+        self.create_service(Trigger, "reset", self._srv_reset)
+        self.create_service(Trigger, "pause", self._srv_pause)
+        self.create_service(Trigger, "resume", self._srv_resume)
+        self.get_logger().info(
+            f"{cfg.mode} mode, control period {self._period_ns / 1e6:g} ms, scenario {scenario.name!r}, seed {cfg.seed}, "
+            f"params {params.source}"
+            + (f", real-time factor {cfg.real_time_factor:g}" if cfg.mode == "realtime" else f", timeout {cfg.lockstep_timeout:g} s")
+            + (f", duration {cfg.duration:g} s" if cfg.duration > 0 else "")
+        )
+
+    @property
+    def lockstep(self) -> bool:
+        return self.cfg is not None and self.cfg.mode == "lockstep"
+
+    @property
+    def t_ns(self) -> int:
+        """Sim time of the current step, integer ns (k * period)."""
+        return self._k * self._period_ns
+
+    # --- callbacks (run inside spin_once, between steps) ---
+
+    def _reject(self, topic: str, reason: str) -> None:
+        self.counters.rejected[topic] += 1
+        self.counters.last_rejection = reason
+        self.get_logger().warning(f"rejected {topic} command: {reason}", throttle_duration_sec=1.0)
+
+    def _on_efforts(self, msg: HipEfforts) -> None:
+        checked = convert.efforts_from_msg(msg)
+        if not checked.ok:
+            self._reject("hip_efforts", checked.reason)
+        elif not self.lockstep:
+            self._held_efforts = checked.value
+        elif convert.stamp_to_ns(msg.header.stamp) == self.t_ns:
+            self._pending_efforts = checked.value
+        else:
+            self.counters.stale["hip_efforts"] += 1
+
+    def _on_thrust(self, msg: ThrusterCommand) -> None:
+        checked = convert.thrust_from_msg(msg)
+        if not checked.ok:
+            self._reject("thrust", checked.reason)
+        elif not self.lockstep:
+            self._held_thrust = checked.value
+        elif convert.stamp_to_ns(msg.header.stamp) == self.t_ns:
+            self._pending_thrust = checked.value
+        else:
+            self.counters.stale["thrust"] += 1
+
+    def _on_disturbance(self, msg: WrenchStamped) -> None:
+        from huhr_sim_bridge.sim import CommandError
+
+        checked = convert.disturbance_from_msg(msg)
+        if not checked.ok:
+            self._reject("disturbance", checked.reason)
+            return
+        try:
+            self.sim.apply_disturbance(checked.value[:3], checked.value[3:])
+        except CommandError as exc:
+            self._reject("disturbance", str(exc))
+
+    def _srv_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self.sim.reset(seed=self.cfg.seed)
+        self.sim.apply_disturbance(np.zeros(3), np.zeros(3))
+        self._k = 0
+        self._pending_efforts = self._pending_thrust = None
+        self._held_efforts = np.zeros(convert.N_LEGS)
+        self._held_thrust = np.zeros(convert.N_THRUSTERS)
+        self._applied_efforts = np.zeros(convert.N_LEGS)
+        self.counters.resets += 1
+        self._need_publish = True
+        response.success = True
+        response.message = f"reset to t = 0 s (seed {self.cfg.seed}); commands and disturbance zeroed"
+        self.get_logger().info(response.message)
+        return response
+
+    def _srv_pause(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        response.success = True
+        response.message = ("already paused" if self._paused else "paused") + f" at t = {self.t_ns / 1e9:.9g} s"
+        self._paused = True
+        return response
+
+    def _srv_resume(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        response.success = True
+        response.message = ("resumed" if self._paused else "not paused") + f" at t = {self.t_ns / 1e9:.9g} s"
+        if self._paused:
+            self._paused = False
+            self._restart_wait = True
+        return response
+
+    # --- step path ---
+
+    def _publish_sensors(self) -> None:
+        stamp = convert.time_from_ns(self.t_ns)
+        sim = self.sim
+        if self._pub_clock is not None:
+            self._pub_clock.publish(convert.clock_msg(stamp))
+        self._pub_imu.publish(convert.imu_msg(sim.imu(), stamp))
+        self._pub_joints.publish(convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts))
+        self._pub_range.publish(convert.range_msg(sim.wall_distance(), stamp))
+        self._pub_truth.publish(convert.odometry_msg(sim.ground_truth(), stamp))
+        self._pub_contacts.publish(convert.leg_contacts_msg(sim.leg_contacts(), stamp))
+
+    def _step_and_publish(self) -> None:
+        """Apply the commands for step k, advance one control period, publish step k+1."""
+        efforts = self._pending_efforts if self._pending_efforts is not None else self._held_efforts
+        thrust = self._pending_thrust if self._pending_thrust is not None else self._held_thrust
+        self._held_efforts, self._held_thrust = efforts, thrust
+        self._pending_efforts = self._pending_thrust = None
+        t0 = time.perf_counter()
+        self._applied_efforts = np.asarray(self.sim.apply_efforts(efforts), dtype=float)
+        self.sim.apply_thrust(thrust)
+        self.sim.step()
+        t1 = time.perf_counter()
+        self._k += 1
+        self.counters.steps += 1
+        self._publish_sensors()
+        t2 = time.perf_counter()
+        self._physics_times.append(t1 - t0)
+        self._step_times.append(t2 - t0)
+
+    def _timeout(self) -> None:
+        missing = [name for name, v in (("hip_efforts", self._pending_efforts), ("thrust", self._pending_thrust)) if v is None]
+        self.counters.lockstep_timeouts += 1
+        self.counters.last_timeout = (
+            f"no {' and no '.join(missing)} stamped t = {self.t_ns / 1e9:.9g} s within {self.cfg.lockstep_timeout:g} s;"
+            " holding the last command"
+        )
+        self.get_logger().warning(f"lockstep timeout: {self.counters.last_timeout}", throttle_duration_sec=1.0)
+        self._publish_diagnostics(force=True)
+
+    def _done(self) -> bool:
+        return self.cfg.duration > 0 and self.t_ns >= round(self.cfg.duration * 1e9)
+
+    # --- diagnostics ---
+
+    def timing_summary(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for key, samples in (("step", self._step_times), ("physics", self._physics_times)):
+            if samples:
+                a = np.asarray(samples) * 1e3
+                out[f"{key}_time_p50_ms"] = float(np.percentile(a, 50))
+                out[f"{key}_time_p99_ms"] = float(np.percentile(a, 99))
+        return out
+
+    def _publish_diagnostics(self, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self._last_diag_wall < self.cfg.diagnostics_period:
+            return
+        self._last_diag_wall = now
+        c = self.counters
+        bad = c.total_bad()
+        level = DiagnosticStatus.WARN if bad > self._diag_bad_seen else DiagnosticStatus.OK
+        self._diag_bad_seen = bad
+        if level == DiagnosticStatus.OK:
+            message = "paused" if self._paused else "running"
+        else:
+            message = "; ".join(m for m in (c.last_timeout and f"lockstep timeout: {c.last_timeout}",
+                                             c.last_rejection and f"rejected: {c.last_rejection}") if m)
+        values: dict[str, Any] = {
+            "mode": self.cfg.mode,
+            "paused": self._paused,
+            "sim_time": self.t_ns / 1e9,
+            "steps": c.steps,
+            "resets": c.resets,
+            "lockstep_timeouts": c.lockstep_timeouts,
+            "rejected_hip_efforts": c.rejected["hip_efforts"],
+            "rejected_thrust": c.rejected["thrust"],
+            "rejected_disturbance": c.rejected["disturbance"],
+            "rejected_total": sum(c.rejected.values()),
+            "stale_hip_efforts": c.stale["hip_efforts"],
+            "stale_thrust": c.stale["thrust"],
+            "realtime_overruns": c.realtime_overruns,
+            "last_rejection": c.last_rejection,
+            "last_timeout": c.last_timeout,
+        }
+        values.update(self.timing_summary())
+        msg = convert.diagnostics_msg(
+            convert.time_from_ns(self.t_ns), self.get_fully_qualified_name(), int.from_bytes(level, "little"), message, values
+        )
+        self._pub_diag.publish(msg)
+
+    def log_summary(self, console: bool = False) -> None:
+        """One log line: steps, sim time, step-time percentiles, timeouts and rejections."""
+        timing = self.timing_summary()
+        text = f"{self.counters.steps} steps to t = {self.t_ns / 1e9:.9g} s"
+        if timing:
+            text += (
+                f"; step+publish p50 {timing['step_time_p50_ms']:.3f} ms, p99 {timing['step_time_p99_ms']:.3f} ms"
+                f" (physics p50 {timing['physics_time_p50_ms']:.3f} ms, p99 {timing['physics_time_p99_ms']:.3f} ms)"
+            )
+        c = self.counters
+        text += f"; {c.lockstep_timeouts} lockstep timeouts, {sum(c.rejected.values())} rejected and {sum(c.stale.values())} stale commands"
+        if console:  # after a signal, ROS logging is already shut down with the context
+            print(f"[INFO] [{self.get_logger().name}]: {text}", file=sys.stderr, flush=True)
+        else:
+            self.get_logger().info(text)
+
+    # --- the loop ---
+
+    def _wait_for_controller(self, executor: SingleThreadedExecutor) -> None:
+        limit = self.cfg.wait_for_controller
+        if limit <= 0:
+            return
+        deadline = time.monotonic() + limit
+        while time.monotonic() < deadline:
+            commands = self._sub_efforts.get_publisher_count() > 0 and self._sub_thrust.get_publisher_count() > 0
+            sensors = self._pub_joints.get_subscription_count() > 0 or self._pub_imu.get_subscription_count() > 0
+            if commands and sensors:
+                settle = min(deadline, time.monotonic() + SETTLE_S)
+                while time.monotonic() < settle:
+                    executor.spin_once(timeout_sec=max(0.0, settle - time.monotonic()))
+                return
+            executor.spin_once(timeout_sec=0.05)
+        self.get_logger().warning(f"no controller seen within wait_for_controller = {limit:g} s; starting anyway")
+
+    def run(self, executor: SingleThreadedExecutor) -> int:
+        """Step until ``duration`` (then return 0) or until the context shuts down."""
+        cfg = self.cfg
+        if self.lockstep:
+            self._wait_for_controller(executor)
+        self._pending_efforts = self._pending_thrust = None  # anything before the start is stale
+        tick = self._period_ns / 1e9 / cfg.real_time_factor
+        deadline = 0.0
+        while rclpy.ok(context=self.context):
+            if self._need_publish:  # step 0, or after a reset
+                self._publish_sensors()
+                self._need_publish = False
+                self._restart_wait = True
+            if self._done():
+                break
+            if self._paused:
+                self._publish_diagnostics()
+                executor.spin_once(timeout_sec=0.05)
+                continue
+            now = time.monotonic()
+            if self._restart_wait:
+                deadline = now + (cfg.lockstep_timeout if self.lockstep else tick)
+                self._restart_wait = False
+            if self.lockstep:
+                if self._pending_efforts is not None and self._pending_thrust is not None:
+                    self._step_and_publish()
+                    self._restart_wait = True
+                elif now >= deadline:
+                    self._timeout()
+                    self._step_and_publish()
+                    self._restart_wait = True
+                else:
+                    executor.spin_once(timeout_sec=min(deadline - now, 0.1))
+            else:
+                if now < deadline:
+                    executor.spin_once(timeout_sec=deadline - now)
+                else:
+                    executor.spin_once(timeout_sec=0.0)
+                    self._step_and_publish()
+                    deadline += tick
+                    if deadline < now - tick:  # more than one tick behind: do not burst to catch up
+                        self.counters.realtime_overruns += 1
+                        deadline = now + tick
+            self._publish_diagnostics()
+        if not rclpy.ok(context=self.context):  # shut down by a signal
+            self.log_summary(console=True)
+            return 0
+        self._publish_diagnostics(force=True)
+        self.log_summary()
+        linger = time.monotonic() + EXIT_LINGER_S
+        while rclpy.ok(context=self.context) and time.monotonic() < linger:
+            executor.spin_once(timeout_sec=max(0.0, linger - time.monotonic()))
+        return 0
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point: 0 at the end of ``duration`` or on shutdown, 2 on a bad parameter or file."""
+    rclpy.init(args=args)
+    node: SimBridge | None = None
+    executor = SingleThreadedExecutor()
+    try:
+        node = SimBridge()
+        try:
+            node.start()
+        except HuhrError as exc:
+            node.get_logger().error(f"{exc} (exit 2)")
+            return 2
+        executor.add_node(node)
+        return node.run(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        if node is not None and node.cfg is not None:
+            node.log_summary(console=True)
+        return 0
+    finally:
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,427 @@
+"""The sim bridge node as a process, with this test acting as the controller over ROS 2.
+
+Each bridge runs as ``python -m huhr_sim_bridge.bridge_node`` in its own namespace, in the run's
+ROS domain (``make test`` picks a random one) with loopback-only discovery. For every
+joint_states message the controller here publishes HipEfforts and a ThrusterCommand stamped
+with the same stamp, which is what the bridge waits for in lockstep mode.
+
+Needs the colcon environment (``make test`` sources it through tools/env.sh).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pytest
+
+PERIOD_NS = 20_000_000  # control.period of the parameter file, 0.02 s
+LOCKSTEP_TIMEOUT = 0.25
+DIAG_PERIOD = 0.2
+START_TIMEOUT = 30.0
+
+
+@pytest.fixture(scope="module")
+def ros_env():
+    """This run's domain and loopback-only discovery, for this process and the bridges alike."""
+    saved = {k: os.environ.get(k) for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")}
+    os.environ["ROS_DOMAIN_ID"] = os.environ.get("ROS_DOMAIN_ID") or str(random.randint(1, 100))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    yield dict(os.environ)
+    for k, v in saved.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v
+
+
+def unique_ns(tag: str) -> str:
+    return f"/huhr_test_{tag}_{uuid.uuid4().hex[:8]}"
+
+
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class Bridge:
+    """One bridge process; its output goes to a log file (read back on failure)."""
+
+    def __init__(self, env: dict, log: Path, ns: str, *params: str) -> None:
+        self.ns, self.log = ns, log
+        args = ["-r", f"__ns:={ns}", "-p", f"lockstep_timeout:={LOCKSTEP_TIMEOUT}", "-p", f"diagnostics_period:={DIAG_PERIOD}"]
+        for p in params:
+            args += ["-p", p]
+        self._out = open(log, "w")  # noqa: SIM115 (closed in stop)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "huhr_sim_bridge.bridge_node", "--ros-args", *args],
+            env=env, stdout=self._out, stderr=subprocess.STDOUT, text=True,
+        )
+
+    def output(self) -> str:
+        self._out.flush()
+        return self.log.read_text()
+
+    def wait(self, timeout: float) -> int:
+        try:
+            return self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"bridge {self.ns} still running after {timeout} s\n{self.output()}")
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._out.close()
+
+
+class Graph:
+    """One rclpy context and executor in this process, holding the controllers."""
+
+    def __init__(self) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+
+    def spin_until(self, pred: Callable[[], bool], timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if pred():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return pred()
+
+    def spin_for(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.rclpy.try_shutdown(context=self.context)
+
+
+class Controller:
+    """Answers each sensor step of one bridge with zero efforts and the given thrust."""
+
+    def __init__(self, graph: Graph, ns: str, thrust=None) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import Imu, JointState
+        from std_srvs.srv import Trigger
+
+        from huhr_msgs.msg import HipEfforts, ThrusterCommand
+
+        self.graph, self.ns = graph, ns
+        self.HipEfforts, self.ThrusterCommand = HipEfforts, ThrusterCommand
+        self.node = graph.rclpy.create_node("test_controller", namespace=ns, context=graph.context)
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.thrust = np.zeros(8) if thrust is None else np.asarray(thrust, dtype=float)
+        self.answer = True
+        self.poison_next = False  # send a NaN HipEfforts and a NaN ThrusterCommand before the next answer
+        self.joint_stamps: list[int] = []
+        self.joint_wall: list[float] = []  # arrival, time.monotonic()
+        self.imu_stamps: list[int] = []
+        self.clock_stamps: list[int] = []
+        self.truth: list[tuple[int, np.ndarray]] = []
+        self.diagnostics: list = []
+        self.pub_efforts = self.node.create_publisher(HipEfforts, "hip_efforts", qos)
+        self.pub_thrust = self.node.create_publisher(ThrusterCommand, "thrust", qos)
+        self.node.create_subscription(JointState, "joint_states", self._on_joints, qos)
+        self.node.create_subscription(Imu, "imu", lambda m: self.imu_stamps.append(stamp_ns(m.header.stamp)), qos)
+        self.node.create_subscription(Odometry, "sim/ground_truth", self._on_truth, qos)
+        self.node.create_subscription(Clock, "/clock", lambda m: self.clock_stamps.append(stamp_ns(m.clock)), qos)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos)
+        self.clients = {name: self.node.create_client(Trigger, name) for name in ("reset", "pause", "resume")}
+        self.Trigger = Trigger
+        graph.executor.add_node(self.node)
+
+    def _on_joints(self, msg) -> None:
+        self.joint_stamps.append(stamp_ns(msg.header.stamp))
+        self.joint_wall.append(time.monotonic())
+        if not self.answer:
+            return
+        if self.poison_next:
+            self.poison_next = False
+            self.publish(msg.header.stamp, effort=[0.0, math.nan, 0.0, 0.0, 0.0, 0.0], thrust=[math.nan] * 8)
+        self.publish(msg.header.stamp, effort=np.zeros(6), thrust=self.thrust)
+
+    def publish(self, stamp, effort, thrust) -> None:
+        e = self.HipEfforts()
+        e.header.stamp = stamp
+        e.effort = np.asarray(effort, dtype=float)
+        t = self.ThrusterCommand()
+        t.header.stamp = stamp
+        t.header.frame_id = "base_link"
+        t.thrust = np.asarray(thrust, dtype=float)
+        self.pub_efforts.publish(e)
+        self.pub_thrust.publish(t)
+
+    def _on_truth(self, msg) -> None:
+        p = msg.pose.pose.position
+        self.truth.append((stamp_ns(msg.header.stamp), np.array([p.x, p.y, p.z])))
+
+    def _on_diag(self, msg) -> None:
+        for status in msg.status:
+            if status.name == f"{self.ns}/sim_bridge":
+                self.diagnostics.append(status)
+
+    def diag(self) -> dict[str, str]:
+        """The latest diagnostic values of this bridge ({} before the first report)."""
+        return {kv.key: kv.value for kv in self.diagnostics[-1].values} if self.diagnostics else {}
+
+    def count(self, key: str) -> int:
+        return int(self.diag().get(key, "0"))
+
+    def call(self, service: str, timeout: float = 10.0):
+        client = self.clients[service]
+        assert self.graph.spin_until(client.service_is_ready, timeout), f"service {self.ns}/{service} not available"
+        future = client.call_async(self.Trigger.Request())
+        assert self.graph.spin_until(future.done, timeout), f"no answer from {self.ns}/{service}"
+        return future.result()
+
+    def wait_steps(self, n: int, timeout: float = 15.0) -> bool:
+        target = len(self.joint_stamps) + n
+        return self.graph.spin_until(lambda: len(self.joint_stamps) >= target, timeout)
+
+
+def assert_one_period_per_step(stamps: list[int]) -> None:
+    diffs = np.diff(np.asarray(stamps, dtype=np.int64))
+    assert diffs.size > 0
+    assert np.all(diffs == PERIOD_NS), f"stamp steps {sorted(set(diffs.tolist()))} ns, expected exactly {PERIOD_NS}"
+
+
+# --- one lockstep bridge, shared by the tests below (they run in file order) ------------------
+
+@pytest.fixture(scope="module")
+def lockstep(ros_env, tmp_path_factory):
+    graph = Graph()
+    ns = unique_ns("lock")
+    ctl = Controller(graph, ns)
+    bridge = Bridge(ros_env, tmp_path_factory.mktemp("bridge") / "lockstep.log", ns, "duration:=120.0")
+    try:
+        if not graph.spin_until(lambda: len(ctl.joint_stamps) >= 5 or bridge.proc.poll() is not None, START_TIMEOUT) or bridge.proc.poll():
+            pytest.fail(f"no sensor steps from the bridge within {START_TIMEOUT} s\n{bridge.output()}")
+        yield ctl, bridge
+    finally:
+        bridge.stop()
+        graph.close()
+
+
+def test_a_b_sim_time_advances_one_period_per_step_and_the_robot_rises(lockstep) -> None:
+    ctl, bridge = lockstep
+    i0, t0 = len(ctl.joint_stamps), len(ctl.truth)
+    assert ctl.wait_steps(60), bridge.output()
+    stamps = ctl.joint_stamps[i0:]
+    assert_one_period_per_step(stamps)
+    # every sensor of a step carries the step's stamp, and /clock announced it
+    assert set(stamps[:-5]) <= set(ctl.imu_stamps) and set(stamps[:-5]) <= set(ctl.clock_stamps)
+    truth = ctl.truth[t0:]
+    assert_one_period_per_step([s for s, _ in truth])
+    # zero thrust: buoyancy exceeds weight (B = 1.02 G), so it rises off the floor
+    z = np.array([p[2] for _, p in truth])
+    assert z[-1] - z[0] > 0.01, f"z went from {z[0]:.4f} to {z[-1]:.4f} m"
+    assert np.all(np.diff(z[len(z) // 2:]) > 0)
+    assert ctl.graph.spin_until(lambda: ctl.count("steps") > 0, 5.0)
+    assert ctl.count("rejected_total") == 0
+    # a stale (late) answer only follows a lockstep timeout, which only discovery at start may cause
+    assert ctl.count("stale_hip_efforts") <= ctl.count("lockstep_timeouts") <= 1, ctl.diag()
+    assert ctl.count("stale_thrust") <= ctl.count("lockstep_timeouts"), ctl.diag()
+
+
+def test_c_nan_command_is_rejected_counted_and_never_reaches_the_sim(lockstep) -> None:
+    ctl, bridge = lockstep
+    before_e, before_t = ctl.count("rejected_hip_efforts"), ctl.count("rejected_thrust")
+    timeouts = ctl.count("lockstep_timeouts")
+    ctl.poison_next = True
+    ok = ctl.graph.spin_until(
+        lambda: ctl.count("rejected_hip_efforts") > before_e and ctl.count("rejected_thrust") > before_t, 5.0)
+    assert ok, f"rejections not reported: {ctl.diag()}\n{bridge.output()}"
+    assert "not finite" in ctl.diag()["last_rejection"]
+    assert any(s.level == s.WARN and "rejected" in s.message for s in ctl.diagnostics)
+    i0 = len(ctl.truth)
+    assert ctl.wait_steps(10)
+    assert np.all(np.isfinite(np.array([p for _, p in ctl.truth[i0:]])))
+    assert_one_period_per_step([s for s, _ in ctl.truth[i0:]])
+    # the valid command sent right after the NaN one was taken: no timeout for that step
+    assert ctl.count("lockstep_timeouts") == timeouts, ctl.diag()
+
+
+def test_disturbance_in_world_acts_and_one_in_another_frame_is_rejected(lockstep) -> None:
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    ctl, bridge = lockstep
+    pub = ctl.node.create_publisher(WrenchStamped, "disturbance", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    assert ctl.graph.spin_until(lambda: pub.get_subscription_count() > 0, 5.0)
+    msg = WrenchStamped()
+    msg.header.frame_id = "base_link"
+    msg.wrench.force.z = -30.0
+    before = ctl.count("rejected_disturbance")
+    pub.publish(msg)
+    assert ctl.graph.spin_until(lambda: ctl.count("rejected_disturbance") == before + 1, 5.0), ctl.diag()
+    assert "frame_id 'base_link'" in ctl.diag()["last_rejection"]
+    # 30 N down in world, against a net buoyancy of about 2.3 N: it stops rising and sinks
+    msg.header.frame_id = "world"
+    pub.publish(msg)
+    i0 = len(ctl.truth)
+    assert ctl.wait_steps(30)
+    z = np.array([p[2] for _, p in ctl.truth[i0:]])
+    msg.wrench.force.z = 0.0
+    pub.publish(msg)
+    assert z[-1] < z[5] - 0.01, f"z {z[5]:.4f} -> {z[-1]:.4f} m under a 30 N downward disturbance"
+    ctl.node.destroy_publisher(pub)
+
+
+def test_d_lockstep_timeout_keeps_stepping_and_is_reported(lockstep) -> None:
+    ctl, bridge = lockstep
+    before = ctl.count("lockstep_timeouts")
+    i0 = len(ctl.joint_stamps)
+    ctl.answer = False
+    start = time.monotonic()
+    ok = ctl.graph.spin_until(lambda: ctl.count("lockstep_timeouts") >= before + 3, 10.0)
+    assert ok, f"timeouts not reported: {ctl.diag()}\n{bridge.output()}"
+    silent = ctl.joint_stamps[i0:]
+    assert len(silent) >= 3, "the bridge stopped stepping while the controller was silent"
+    assert_one_period_per_step(silent)
+    # about one step per lockstep_timeout of wall time
+    assert time.monotonic() - start >= 2 * LOCKSTEP_TIMEOUT
+    warn = [s for s in ctl.diagnostics if s.level == s.WARN and "lockstep timeout" in s.message]
+    assert warn and "no hip_efforts and no thrust" in warn[-1].message
+    ctl.answer = True
+    t = time.monotonic()
+    assert ctl.wait_steps(20, timeout=10.0)
+    assert time.monotonic() - t < 20 * LOCKSTEP_TIMEOUT, "lockstep did not pick up the controller again"
+    assert_one_period_per_step(ctl.joint_stamps[i0:])
+
+
+def test_pause_holds_the_sim_and_resume_continues(lockstep) -> None:
+    ctl, bridge = lockstep
+    res = ctl.call("pause")
+    assert res.success and res.message.startswith("paused")
+    ctl.graph.spin_for(0.1)  # what was in flight
+    n = len(ctl.joint_stamps)
+    ctl.graph.spin_for(3 * LOCKSTEP_TIMEOUT)
+    assert len(ctl.joint_stamps) == n, "stepped while paused"
+    assert ctl.graph.spin_until(lambda: ctl.diag().get("paused") == "true", 5.0)
+    timeouts = ctl.count("lockstep_timeouts")
+    assert ctl.call("resume").success
+    assert ctl.wait_steps(10)
+    assert_one_period_per_step(ctl.joint_stamps[n - 1:])
+    assert ctl.count("lockstep_timeouts") == timeouts, "a pause was counted as a lockstep timeout"
+
+
+def test_e_reset_returns_time_to_zero(lockstep) -> None:
+    ctl, bridge = lockstep
+    first = ctl.truth[0]
+    res = ctl.call("reset")
+    assert res.success and "t = 0" in res.message
+    i0 = len(ctl.joint_stamps)
+    assert ctl.wait_steps(10)
+    after = ctl.joint_stamps[i0:]
+    k = after.index(0)  # at most a step or two from before the reset are still in flight
+    assert k <= 2, after
+    assert after[k:] == [j * PERIOD_NS for j in range(len(after) - k)]
+    # back to the initial state: the ground truth at t = 0 is the one at the start of the run
+    truth0 = [p for s, p in ctl.truth if s == 0]
+    if first[0] == 0:
+        np.testing.assert_array_equal(truth0[-1], first[1])
+    assert ctl.graph.spin_until(lambda: ctl.count("resets") == 1, 5.0)
+
+
+# --- bridges of their own ---------------------------------------------------------------------
+
+def test_f_two_bridges_in_two_namespaces_run_side_by_side_without_crosstalk(ros_env, tmp_path) -> None:
+    graph = Graph()
+    ns_a, ns_b = unique_ns("a"), unique_ns("b")
+    # B's controller presses it onto the floor with 10 N on each vertical thruster (T1..T4 push
+    # toward the plane); A's has zero thrust and rises. Crossed topics would mix the two.
+    ctl_a = Controller(graph, ns_a)
+    ctl_b = Controller(graph, ns_b, thrust=[10.0, 10.0, 10.0, 10.0, 0.0, 0.0, 0.0, 0.0])
+    a = Bridge(ros_env, tmp_path / "a.log", ns_a, "duration:=1.2")
+    b = Bridge(ros_env, tmp_path / "b.log", ns_b, "duration:=1.2", "publish_clock:=false")
+    try:
+        done = graph.spin_until(lambda: a.proc.poll() is not None and b.proc.poll() is not None, 40.0)
+        assert done, f"bridges did not finish\n{a.output()}\n{b.output()}"
+        graph.spin_for(0.2)
+        assert a.proc.returncode == 0 and b.proc.returncode == 0, f"{a.output()}\n{b.output()}"
+    finally:
+        a.stop()
+        b.stop()
+        graph.close()
+    for ctl, br in ((ctl_a, a), (ctl_b, b)):
+        assert len(ctl.joint_stamps) >= 50, br.output()
+        assert ctl.joint_stamps[-1] == 60 * PERIOD_NS
+        assert_one_period_per_step(ctl.joint_stamps)
+        # a stale (late) answer only follows a lockstep timeout, which only discovery at start may cause
+        assert ctl.count("lockstep_timeouts") <= 2, ctl.diag()
+        assert ctl.count("stale_hip_efforts") <= ctl.count("lockstep_timeouts"), ctl.diag()
+        assert ctl.count("stale_thrust") <= ctl.count("lockstep_timeouts"), ctl.diag()
+        assert ctl.count("rejected_total") == 0, ctl.diag()
+    rise_a = ctl_a.truth[-1][1][2] - ctl_a.truth[0][1][2]
+    rise_b = ctl_b.truth[-1][1][2] - ctl_b.truth[0][1][2]
+    assert rise_a > 0.02, rise_a
+    assert rise_b < 0.005, rise_b
+    # only A publishes /clock
+    assert ctl_a.clock_stamps and set(ctl_a.clock_stamps) <= set(ctl_a.joint_stamps) | {0}
+
+
+def test_realtime_mode_runs_at_the_real_time_factor_with_the_latest_commands(ros_env, tmp_path) -> None:
+    graph = Graph()
+    ns = unique_ns("rt")
+    ctl = Controller(graph, ns)
+    ctl.answer = False  # realtime does not wait: it steps with whatever came last (here nothing)
+    bridge = Bridge(ros_env, tmp_path / "rt.log", ns, "mode:=realtime", "real_time_factor:=2.0", "duration:=1.0")
+    try:
+        assert graph.spin_until(lambda: len(ctl.joint_stamps) > 0 or bridge.proc.poll() is not None, START_TIMEOUT)
+        assert ctl.joint_stamps, bridge.output()
+        assert graph.spin_until(lambda: bridge.proc.poll() is not None, 20.0), bridge.output()
+        graph.spin_for(0.2)
+        assert bridge.proc.returncode == 0, bridge.output()
+    finally:
+        bridge.stop()
+        graph.close()
+    assert_one_period_per_step(ctl.joint_stamps)
+    assert ctl.joint_stamps[-1] == 50 * PERIOD_NS
+    sim = (ctl.joint_stamps[-1] - ctl.joint_stamps[0]) / 1e9
+    wall = ctl.joint_wall[-1] - ctl.joint_wall[0]
+    assert sim / wall == pytest.approx(2.0, rel=0.35), f"{sim:.3f} sim s in {wall:.3f} wall s"
+    assert ctl.count("lockstep_timeouts") == 0 and ctl.diag()["mode"] == "realtime"
+
+
+@pytest.mark.parametrize(
+    "param, words",
+    [
+        ("mode:=fast", ["parameter 'mode'", "'lockstep' or 'realtime'", "'fast'"]),
+        ("params_file:=/nonexistent/huhr.params.yaml", ["/nonexistent/huhr.params.yaml", "no such file"]),
+    ],
+)
+def test_bad_parameter_is_one_line_and_exit_2(ros_env, tmp_path, param: str, words: list[str]) -> None:
+    bridge = Bridge(ros_env, tmp_path / "bad.log", unique_ns("bad"), param)
+    try:
+        rc = bridge.wait(30.0)
+    finally:
+        bridge.stop()
+    out = bridge.log.read_text()
+    lines = [line for line in out.splitlines() if line.strip()]
+    assert rc == 2, out
+    assert "Traceback" not in out
+    assert len(lines) == 1 and "[ERROR]" in lines[0], out
+    for w in words:
+        assert w in lines[0], out
