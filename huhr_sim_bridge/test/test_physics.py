@@ -198,3 +198,14 @@ def test_commands_are_clamped_to_the_limits(params) -> None:
     sim = HuhrSim(params)
     assert np.max(sim.apply_thrust([1e6] * 8)) == params.thrusters.limit
     assert np.min(sim.apply_efforts([-1e6] * 6)) == -params.hip_motor.effort_limit
+
+
+def test_water_current_carries_the_floating_robot(params) -> None:
+    still = mid_water(params)
+    drift = HuhrSim(params, current=(0.3, 0.0, 0.0), initial_pose=still.default_pose)
+    for _ in range(100):
+        for sim in (still, drift):
+            hold(sim, default_hip_angles())
+            sim.step()
+    dx = drift.ground_truth().position[0] - still.ground_truth().position[0]
+    assert 0.01 < dx < 0.3 * drift.time  # pushed downstream by drag, never faster than the water

@@ -74,6 +74,7 @@
       normal_force_margin: 1.2        # N_i >= margin |F_tau_ix| / mu, chosen
       min_normal_force: 2.0           # N per stance leg even at zero torque, chosen
       transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper
+      hip_reaction_gain: 0.0          # pitch moment -gain * sum(stance tau), beyond the paper (0 = paper)
     switching:
       distance_threshold: 0.5         # D of (21), m, chosen: front legs reach a 45-90 deg plane here
       pitch_threshold: 0.1            # vartheta of (21), rad, chosen

@@ -123,6 +123,7 @@ def wrench_request(
     r_b: ArrayLike,
     up_body: ArrayLike | None = None,
     leg_normals: ArrayLike | None = None,
+    hip_reaction_gain: float = 0.0,
 ) -> NDArray[np.float64]:
     """The body wrench of (17) (transition) or (7) + (8) (climbing), paper body frame.
 
@@ -141,7 +142,12 @@ def wrench_request(
     else:
         force = pressing_force_along(f_ty, stance_mask, leg_normals)
     m_x = -k_phi * phi if transition else 0.0
-    request = np.concatenate([force, [m_x, 0.0, 0.0]])
+    # Beyond the paper: the stance legs' hip torques drive the body forward through friction at
+    # the touchpoints, about 2 l_r below the hips, which pitches the body nose-up by about
+    # sum(tau_i) (a "wheelie") and unloads the front legs. A pitch moment (about Z_p) of
+    # -gain * sum(tau_i) over the stance legs cancels it.
+    m_z = -hip_reaction_gain * float(np.sum(np.where(stance_mask, np.asarray(tau, dtype=float), 0.0)))
+    request = np.concatenate([force, [m_x, 0.0, m_z]])
     if up_body is None:
         return request - restoring_wrench(theta, phi, buoyancy, weight, r_b)
     return request - restoring_wrench_from_up(up_body, buoyancy, weight, r_b)
@@ -178,5 +184,6 @@ class ThrustPlanner:
             min_normal_force=a.min_normal_force, k_phi=p.control.k_phi, buoyancy=p.buoyancy, weight=p.weight,
             r_b=self.r_b, up_body=attitude.up_body,
             leg_normals=np.array([attitude.normal_in_body(w) for w in walls]),
+            hip_reaction_gain=a.hip_reaction_gain,
         )
         return self.allocator.allocate(request, preset=self.rear_preset if transition else None)

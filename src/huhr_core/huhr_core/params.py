@@ -138,6 +138,7 @@ class Allocation:
     normal_force_margin: float = spec("-", "N_i >= margin |F_tau_ix| / mu", ge=1)
     min_normal_force: float = spec("N", "pressing force per stance leg at zero torque", ge=0)
     transition_rear_thrust: float = spec("N", "basic thrust on T3, T4 in transition", ge=0)
+    hip_reaction_gain: float = spec("-", "share of the stance hip torques' pitch reaction cancelled by thrust", ge=0, le=2)
 
 
 @dataclass(frozen=True)

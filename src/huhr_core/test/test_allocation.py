@@ -128,3 +128,18 @@ def test_random_requests_never_exceed_limits(params) -> None:
         res = alloc.allocate(rng.normal(scale=200.0, size=6))
         assert np.all(np.abs(res.thrust) <= params.thrusters.limit)
         assert np.all(np.isfinite(res.thrust))
+
+
+def test_hip_reaction_compensation_requests_a_nose_down_pitch_moment(params) -> None:
+    tau = np.array([2.0, 1.0, 1.0, 2.0, 2.0, 1.0])
+    base = _request(params, 0.0, 0.0, np.zeros(6), tau=tau)
+    kwargs = dict(
+        tau=tau, q=np.full(6, math.pi), stance=STANCE_A, theta=0.0, phi=0.0, leg_wall_pitch=np.zeros(6),
+        transition=False, l_r=params.legs.radius, mu=params.allocation.mu,
+        margin=params.allocation.normal_force_margin, min_normal_force=params.allocation.min_normal_force,
+        k_phi=params.control.k_phi, buoyancy=params.buoyancy, weight=params.weight,
+        r_b=frames.vector_to_paper(params.hydro.center_of_buoyancy),
+    )
+    comp = wrench_request(**kwargs, hip_reaction_gain=1.0)
+    # only the stance legs 1, 4, 5 count; Z_p points right, so -6 N m is nose-down
+    np.testing.assert_allclose(comp - base, [0, 0, 0, 0, 0, -6.0], atol=1e-12)
