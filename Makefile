@@ -107,6 +107,8 @@ $(VENV)/.huhr-cmakefix.stamp: $(VENV)/.huhr-pip.stamp tools/fix_cmake_paths.py
 	@touch $@
 
 # --- colcon build --------------------------------------------------------------------------
+# A renamed or removed data file leaves a dangling link in build/ and install/ under
+# --symlink-install, and colcon then fails to copy it: such links are deleted first.
 # The list of build inputs and of non-Python files in the packages (data_files such as
 # config, launch or model files are installed as symlinks; a new one needs a rebuild).
 # It is rewritten only when its content changes, so its mtime tracks additions/removals.
@@ -124,7 +126,8 @@ $(STAMPS)/colcon.stamp: $(VENV)/.huhr-cmakefix.stamp colcon.meta tools/link_work
 	@export PATH="$(VENV)/bin:$$PATH" AMENT_PREFIX_PATH="$(VENV)" CMAKE_PREFIX_PATH="$(VENV)" \
 	  VIRTUAL_ENV="$(VENV)"; \
 	unset COLCON_PREFIX_PATH PYTHONPATH; \
-	cd $(ROOT) && colcon build $(COLCON_ARGS)
+	cd $(ROOT) && { [ ! -d build ] || find build install -xtype l -delete 2>/dev/null || true; } && \
+	colcon build $(COLCON_ARGS)
 	@$(VPY) tools/link_workspace.py
 	@touch $@
 

@@ -79,3 +79,19 @@ def test_without_a_range_sensor_the_pitch_change_starts_the_transition(tmp_path)
     assert tr.position[trans[0], 0] > 1.5 - 0.5  # not a false alarm on the floor: the legs are at the wall
     climb = np.flatnonzero((tr.mode == CLIMB) & (tr.wall_index == 1))
     assert climb.size and tr.position[-1, 2] - tr.position[climb[0], 2] > 0.3
+
+
+def test_kpis_of_the_short_wall_run(trace, tmp_path) -> None:
+    from huhr_bringup.kpis import compute
+
+    f = tmp_path / "short_wall.yaml"
+    f.write_text(
+        "name: short_wall\n"
+        "planes:\n  - {pitch_deg: 0, mu: 0.6}\n  - {pitch_deg: 90, distance: 1.5, mu: 0.6}\n"
+        "start: {yaw: -0.6}\ndesired_yaw: 0.0\nduration: 32.0\n"
+        "expect: {yaw_error_final_rad: 0.2, transition_duration_s: 10.0, climb_height_m: 0.5}\n"
+    )
+    k = compute(trace, load_params(), load_scenario(str(f)))
+    assert k["success"], k["failures"]
+    assert k["fell_off"] is False
+    assert k["max_abs_thrust_n"] <= load_params().thrusters.limit

@@ -103,7 +103,7 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
         ),
         "scenario": (
             "paper",
-            d(ParameterType.PARAMETER_STRING, "scenario name (paper, ramp_wall, ...) or scenario file: the planes of the world"),
+            d(ParameterType.PARAMETER_STRING, "scenario name (paper, slope45, ...) or file: the planes of the world"),
             "must be a scenario name or file (string)", "",
         ),
         "seed": (

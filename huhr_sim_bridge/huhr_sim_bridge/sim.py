@@ -173,12 +173,17 @@ class HuhrSim:
 
     @classmethod
     def from_scenario(
-        cls, params: Params, scenario: Scenario, *, seed: int = 0, current: Sequence[float] = (0.0, 0.0, 0.0)
+        cls, params: Params, scenario: Scenario, *, seed: int | None = None, current: Sequence[float] | None = None
     ) -> HuhrSim:
-        """The robot on the scenario's floor at the origin, heading its start yaw."""
+        """The robot on the scenario's floor at its start position and yaw; seed and current
+        default to the scenario's."""
+        x, y = scenario.start_xy
+        pose = InitialPose.from_euler((x, y, initial_height(params)), scenario.start_yaw, 0.0, 0.0, default_hip_angles())
         return cls(
             params, scenario.pitches, scenario.starts, scenario.frictions,
-            seed=seed, current=current, start_yaw=scenario.start_yaw,
+            seed=scenario.seed if seed is None else seed,
+            current=scenario.current if current is None else current,
+            initial_pose=pose,
         )
 
     # ----------------------------------------------------------------------------- state

@@ -50,7 +50,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from huhr_bringup import figures, inprocess
+    from huhr_bringup import figures, inprocess, kpis
     from huhr_core.scenario import load_scenario
 
     params = load_params(args.params)
@@ -61,15 +61,20 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     trace = inprocess.run(params, scenario, duration=args.duration, seed=args.seed, use_range=not args.no_range)
     wall = time.perf_counter() - start
-    summary = inprocess.summary(trace)
-    summary["wall_time_s"] = wall
-    summary["real_time_factor"] = summary["duration_s"] / wall
+    table = kpis.compute(trace, params, scenario)
+    table["wall_time_s"] = wall
+    table["real_time_factor"] = (trace.t[-1] + params.control.period) / wall
     np.savez_compressed(out / "trace.npz", **{k: getattr(trace, k) for k in trace.__dataclass_fields__})
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "kpis.json").write_text(json.dumps(table, indent=2) + "\n")
     paths = figures.write_figures(trace, out, scenario.starts)
-    for key, value in summary.items():
-        print(f"  {key:22s} {value:.3f}")
-    print(f"  wrote {out / 'trace.npz'}, {out / 'summary.json'} and {len(paths)} figures")
+    for key, value in table.items():
+        if isinstance(value, float):
+            print(f"  {key:26s} {value:9.3f}")
+        elif isinstance(value, bool):
+            print(f"  {key:26s} {value!s:>9s}")
+    for failure in table["failures"]:
+        print(f"  not met: {failure}")
+    print(f"  wrote {out / 'trace.npz'}, {out / 'kpis.json'} and {len(paths)} figures")
     return 0
 
 
@@ -80,7 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", nargs="?", default=None, help="parameter file (default: the installed one)")
     p.set_defaults(func=_cmd_params)
     s = sub.add_parser("scenario", help="check a scenario and print its planes")
-    s.add_argument("scenario", help="scenario name (paper, ramp_wall) or file")
+    s.add_argument("scenario", help="scenario name (paper, slope45, ramp_then_wall, ...) or file")
     s.set_defaults(func=_cmd_scenario)
     for name, helptext in (("sim", "closed loop in one process on a scenario"), ("demo", "the paper's experiment (sim on 'paper')")):
         d = sub.add_parser(name, help=helptext)
@@ -88,7 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
         d.add_argument("--params", default=None, help="parameter file (default: the installed one)")
         d.add_argument("--out", default=f"bags/runs/{name}", help="output directory")
         d.add_argument("--duration", type=float, default=None, help="sim seconds (default: the scenario's)")
-        d.add_argument("--seed", type=int, default=0, help="sensor-noise seed")
+        d.add_argument("--seed", type=int, default=None, help="sensor-noise seed (default: the scenario's)")
         d.add_argument("--no-range", action="store_true", help="no range sensor: detect the wall by pitch change")
         d.set_defaults(func=_cmd_sim)
     return parser

@@ -8,7 +8,6 @@ performance reference of the node set.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +31,9 @@ class Trace:
     orientation: list = field(default_factory=list)
     pitch: list = field(default_factory=list)
     heading: list = field(default_factory=list)
+    desired_yaw: list = field(default_factory=list)
+    leg_wall_pitch: list = field(default_factory=list)
+    tangential_force: list = field(default_factory=list)
     mode: list = field(default_factory=list)
     wall_index: list = field(default_factory=list)
     q_desired: list = field(default_factory=list)
@@ -50,8 +52,9 @@ class Trace:
         return self
 
 
-def run(params: Params, scenario: Scenario, duration: float | None = None, seed: int = 0, use_range: bool = True) -> Trace:
-    """Run the closed loop for ``duration`` sim seconds (default: the scenario's)."""
+def run(params: Params, scenario: Scenario, duration: float | None = None, seed: int | None = None, use_range: bool = True) -> Trace:
+    """Run the closed loop for ``duration`` sim seconds (default: the scenario's); ``seed``
+    defaults to the scenario's. Operator yaw commands are applied at their times."""
     sim = HuhrSim.from_scenario(params, scenario, seed=seed)
     switcher = ModeSwitcher(params, scenario.pitches)
     planner = GaitPlanner(params)
@@ -67,7 +70,8 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         mode = switcher.update(t, pitch_now, rng)
         transition = mode.mode == TRANSITION
         att = body_attitude(imu.orientation_xyzw, mode.reference_pitch(pitch_now))
-        cpg = planner.update(t, att.pitch, att.heading, scenario.desired_yaw, transition, mode.leg_wall_pitch, mode.from_pitch)
+        desired = scenario.desired_yaw_at(t)
+        cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch)
         tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
         alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition)
         sim.apply_efforts(tau)
@@ -78,6 +82,9 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         trace.orientation.append(gt.orientation_xyzw)
         trace.pitch.append(att.pitch)
         trace.heading.append(att.heading)
+        trace.desired_yaw.append(desired)
+        trace.leg_wall_pitch.append(mode.leg_wall_pitch)
+        trace.tangential_force.append(contacts.tangential_force)
         trace.mode.append(mode.mode)
         trace.wall_index.append(mode.wall_index)
         trace.q_desired.append(cpg.position)
@@ -91,19 +98,3 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         trace.slip.append(contacts.slip_speed)
         sim.step()
     return trace.finish()
-
-
-def summary(trace: Trace) -> dict[str, float]:
-    """Headline figures of a run (evaluation: uses ground truth)."""
-    pos = trace.position
-    trans = np.flatnonzero(trace.mode == TRANSITION)
-    out = {
-        "duration_s": float(trace.t[-1] + (trace.t[1] - trace.t[0])),
-        "final_x_m": float(pos[-1, 0]),
-        "final_z_m": float(pos[-1, 2]),
-        "final_pitch_rad": float(trace.pitch[-1]),
-        "max_wall_index": float(trace.wall_index.max()),
-        "transition_start_s": float(trace.t[trans[0]]) if trans.size else math.nan,
-        "transition_length_s": float(trace.t[trans[-1]] - trace.t[trans[0]]) if trans.size else math.nan,
-    }
-    return out

@@ -1,11 +1,17 @@
-# The experiment of Sec. IV: floor, then a vertical wall.
-# Planes follow one another along the world x axis (ENU); the robot starts on the floor
-# facing the walls at yaw psi_0 and is asked to hold psi_d.
+# The experiment of Sec. IV (shared/notes/paper-notes.md section 9): floor, then a vertical wall.
+# Planes follow one another along the world x axis (ENU); the robot starts at the origin on the
+# floor at yaw psi_0 = -1.08 rad and is asked to hold psi_d = 0 (toward the wall, then straight up).
 name: paper
 planes:
   - {pitch_deg: 0.0, mu: 0.6}                    # theta_bar(1) = 0, the floor
   - {pitch_deg: 90.0, distance: 3.0, mu: 0.6}    # theta_bar(2) = pi/2 at x = 3.0 m
-start:
-  yaw: -1.08          # rad, psi_0
-desired_yaw: 0.0      # rad, psi_d
-duration: 70.0        # s
+start: {x: 0.0, y: 0.0, yaw: -1.08}
+desired_yaw: 0.0
+current: [0.0, 0.0, 0.0]
+seed: 0
+duration: 70.0
+expect:                       # the paper's figures (Sec. IV) and issue 4's acceptance
+  yaw_error_final_rad: 0.2
+  transition_duration_s: 10.0
+  climb_height_m: 1.8
+  max_stance_slip_ratio: 0.05

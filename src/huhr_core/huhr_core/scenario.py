@@ -4,7 +4,15 @@ Scenario files live in huhr_bringup (``src/huhr_bringup/scenarios/*.yaml``); thi
 ROS-free, so that the simulator, the nodes and the tools share it. A scenario file lists the planes in the order the robot meets them along
 the world x axis (ENU). The first plane is the floor (pitch 0); each later plane has a pitch in
 (0, 90] degrees, a ``distance`` along x from the previous plane's start (m), and a friction
-coefficient ``mu``. It also gives the start yaw psi_0, the desired yaw psi_d and the duration.
+coefficient ``mu``. It also gives:
+
+    start:        {x, y, yaw}   start position on the floor (m) and heading psi_0 (rad)
+    desired_yaw:  psi_d at t = 0 (rad, heading in the plane the robot stands on)
+    yaw_commands: [{t, yaw}]    operator commands of psi_d at given sim times, in time order
+    current:      [vx, vy, vz]  water velocity, world ENU (m/s)
+    seed:         sensor-noise seed
+    duration:     sim seconds
+    expect:       {kpi: bound}  what a successful run must achieve (huhr_bringup.kpis)
 """
 
 from __future__ import annotations
@@ -40,6 +48,19 @@ class Scenario:
     desired_yaw: float
     duration: float
     source: str
+    start_xy: tuple[float, float] = (0.0, 0.0)
+    yaw_commands: tuple[tuple[float, float], ...] = ()
+    current: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    seed: int = 0
+    expect: tuple[tuple[str, float], ...] = ()
+
+    def desired_yaw_at(self, t: float) -> float:
+        """psi_d in force at sim time t: the last operator command at or before t."""
+        yaw = self.desired_yaw
+        for when, value in self.yaw_commands:
+            if when <= t:
+                yaw = value
+        return yaw
 
     @property
     def pitches(self) -> tuple[float, ...]:
@@ -121,12 +142,33 @@ def load_scenario(name_or_file: str) -> Scenario:
                 raise ScenarioError(source, f"{key}.distance", f"must be > 0 m, got {distance:g}")
             start += distance
         planes.append(Plane(pitch=math.radians(pitch_deg), start=start, mu=mu))
+    unknown = set(doc) - TOP_KEYS
+    if unknown:
+        raise ScenarioError(source, sorted(unknown)[0], f"is not a known key (known: {', '.join(sorted(TOP_KEYS))})")
     start_doc = doc.get("start", {})
-    if not isinstance(start_doc, dict):
-        raise ScenarioError(source, "start", "must be a mapping {yaw}")
+    if not isinstance(start_doc, dict) or set(start_doc) - {"x", "y", "yaw"}:
+        raise ScenarioError(source, "start", "must be a mapping with keys among x, y, yaw")
     duration = _number(source, "duration", doc.get("duration"))
     if duration <= 0:
         raise ScenarioError(source, "duration", f"must be > 0 s, got {duration:g}")
+    commands = []
+    for i, entry in enumerate(doc.get("yaw_commands", []) or []):
+        key = f"yaw_commands[{i}]"
+        if not isinstance(entry, dict) or set(entry) != {"t", "yaw"}:
+            raise ScenarioError(source, key, "must be a mapping {t, yaw}")
+        t = _number(source, f"{key}.t", entry["t"])
+        if t < 0 or (commands and t < commands[-1][0]):
+            raise ScenarioError(source, f"{key}.t", "must be >= 0 and in time order")
+        commands.append((t, _number(source, f"{key}.yaw", entry["yaw"])))
+    current = doc.get("current", [0.0, 0.0, 0.0])
+    if not isinstance(current, list) or len(current) != 3:
+        raise ScenarioError(source, "current", "must be a list of 3 numbers (m/s, ENU)")
+    seed = doc.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ScenarioError(source, "seed", f"must be an integer >= 0, got {seed!r}")
+    expect_doc = doc.get("expect", {}) or {}
+    if not isinstance(expect_doc, dict):
+        raise ScenarioError(source, "expect", "must be a mapping {kpi: bound}")
     return Scenario(
         name=str(doc.get("name", path.stem)),
         planes=tuple(planes),
@@ -134,4 +176,12 @@ def load_scenario(name_or_file: str) -> Scenario:
         desired_yaw=_number(source, "desired_yaw", doc.get("desired_yaw", 0.0)),
         duration=duration,
         source=source,
+        start_xy=(_number(source, "start.x", start_doc.get("x", 0.0)), _number(source, "start.y", start_doc.get("y", 0.0))),
+        yaw_commands=tuple(commands),
+        current=tuple(_number(source, f"current[{i}]", v) for i, v in enumerate(current)),
+        seed=seed,
+        expect=tuple((str(k), _number(source, f"expect.{k}", v)) for k, v in expect_doc.items()),
     )
+
+
+TOP_KEYS = {"name", "planes", "start", "desired_yaw", "yaw_commands", "current", "seed", "duration", "expect"}

@@ -20,7 +20,7 @@ def test_paper_scenario_is_the_experiment() -> None:
 
 
 def test_ramp_then_wall_accumulates_distances() -> None:
-    s = load_scenario("ramp_wall")
+    s = load_scenario("ramp_then_wall")
     assert [round(math.degrees(p.pitch)) for p in s.planes] == [0, 45, 90]
     assert [p.start for p in s.planes] == pytest.approx([0.0, 2.0, 3.5])
 
@@ -52,3 +52,33 @@ def test_bad_scenarios(tmp_path: Path, body: str, key: str, rule: str) -> None:
 def test_unknown_name_lists_the_known_ones() -> None:
     with pytest.raises(ScenarioError, match="paper"):
         load_scenario("no_such_scenario")
+
+
+def test_shipped_scenarios_load() -> None:
+    for name in ("paper", "slope45", "slope60", "ramp_then_wall", "yaw_step"):
+        s = load_scenario(name)
+        assert s.duration > 0 and dict(s.expect)
+
+
+def test_yaw_commands_take_effect_at_their_time() -> None:
+    s = load_scenario("yaw_step")
+    assert s.desired_yaw_at(34.98) == pytest.approx(0.0)
+    assert s.desired_yaw_at(35.0) == pytest.approx(0.4)
+
+
+@pytest.mark.parametrize(
+    ("body", "key"),
+    [
+        ("yaw_commands: [{t: 5, yaw: 0.1}, {t: 2, yaw: 0.2}]\n", "yaw_commands[1].t"),
+        ("yaw_commands: [{t: 5}]\n", "yaw_commands[0]"),
+        ("current: [0, 0]\n", "current"),
+        ("seed: -3\n", "seed"),
+        ("speed: 3\n", "speed"),
+    ],
+)
+def test_bad_extras(tmp_path: Path, body: str, key: str) -> None:
+    f = tmp_path / "bad.yaml"
+    f.write_text("planes: [{pitch_deg: 0, mu: 0.6}]\nduration: 1\n" + body)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(str(f))
+    assert err.value.key == key
