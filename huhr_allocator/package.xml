@@ -11,6 +11,9 @@
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>huhr_msgs</depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>huhr_core</exec_depend>
+  <exec_depend>huhr_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
 

@@ -10,6 +10,9 @@
   <depend>rclpy</depend>
   <depend>std_msgs</depend>
   <depend>huhr_msgs</depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>huhr_core</exec_depend>
+  <exec_depend>huhr_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

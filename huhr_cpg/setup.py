@@ -18,6 +18,10 @@ setup(
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'cpg_node = huhr_cpg.cpg_node:main',
+            'hip_pd_node = huhr_cpg.hip_pd_node:main',
+            'mode_switcher_node = huhr_cpg.mode_switcher_node:main',
+        ],
     },
 )

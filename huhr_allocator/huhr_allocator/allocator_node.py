@@ -1,0 +1,113 @@
+"""The thrust allocation node ``allocator``: (3)-(8), (16)-(17) and C_T^+ with desaturation.
+
+    ros2 run huhr_allocator allocator_node --ros-args -p scenario:=paper
+    python -m huhr_allocator.allocator_node --ros-args -r __ns:=/robot2
+
+For each step t_k it joins ``imu``, ``joint_states``, ``gait_mode``, ``cpg_state`` and
+``hip_efforts`` stamped t_k and runs huhr_core.allocation.ThrustPlanner.update(tau, q, a_i,
+attitude, theta_bar_i, transition): the no-slip pressing force of each stance leg from its hip
+torque, the restoring wrench g(t) of (8), the roll moment -k_phi phi and the basic thrust on
+T3, T4 in the transition, allocated by the pseudo-inverse of C_T with prioritised,
+direction-preserving desaturation. It publishes ``thrust`` stamped t_k, frame base_link:
+T1..T8 within +-thrusters.limit, the saturated flags, and the requested and unallocated wrenches
+converted from the paper's body frame to base_link (huhr_core.frames.wrench_to_ros).
+
+The attitude (pitch, and the roll in the reference plane) is that of the CPG node: the plane
+being left in a transition is not in GaitMode, so this node reads the scenario's planes too.
+
+Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
+  subscribes  imu (sensor_msgs/Imu), joint_states (sensor_msgs/JointState), gait_mode
+              (huhr_msgs/GaitMode), cpg_state (huhr_msgs/CpgState), hip_efforts (huhr_msgs/HipEfforts)
+  publishes   thrust (huhr_msgs/ThrusterCommand), /diagnostics
+
+Parameters:
+  scenario (string, read-only, default "paper"): scenario name or file (plane pitches).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from sensor_msgs.msg import Imu, JointState
+
+from huhr_core.allocation import ThrustPlanner
+from huhr_core.attitude import body_attitude
+from huhr_core.mode import TRANSITION
+from huhr_core.params import Params
+from huhr_core.scenario import load_scenario
+from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, ThrusterCommand
+from huhr_ros import msgs, qos
+from huhr_ros.node import ControllerNode, run
+from huhr_ros.params import declare_node_parameter
+from huhr_ros.sync import Joined, StampJoin
+
+INPUTS = ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts")
+
+
+class AllocatorNode(ControllerNode):
+    node_name = "allocator"
+
+    def start(self) -> None:
+        self.setup_common(INPUTS, on_params=self._on_params)
+        name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: the plane pitches")
+        self.scenario = load_scenario(name)
+        self.pitches = self.scenario.pitches
+        self.planner = ThrustPlanner(self.params)
+        self.pub = self.advertise(ThrusterCommand, "thrust", qos.CONTROL)
+        self.subscribe(Imu, "imu", self._input("imu", msgs.imu_orientation), qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self._input("joint_states", msgs.joint_reading), qos.CONTROL)
+        self.subscribe(GaitMode, "gait_mode", self._input("gait_mode", self._mode), qos.CONTROL)
+        self.subscribe(CpgState, "cpg_state", self._input("cpg_state", msgs.stance), qos.CONTROL)
+        self.subscribe(HipEfforts, "hip_efforts", self._input("hip_efforts", msgs.efforts), qos.CONTROL)
+        self.join = self.make_join("imu", INPUTS[1:])
+        t = self.params.thrusters
+        self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}")
+
+    def _on_params(self, params: Params) -> None:
+        self.planner = ThrustPlanner(params)  # stateless: rebuilt with the new C_T and limits
+
+    def _mode(self, msg: GaitMode):
+        return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
+
+    def _input(self, name: str, convert):
+        def callback(msg) -> None:
+            t = msgs.stamp_ns(msg.header.stamp)
+            value, reason = convert(msg)
+            if value is None:
+                self.diag.reject(name, reason)
+                self._compute(self.join.reject(name, t))
+            else:
+                self._compute(self.join.add(name, t, value))
+        return callback
+
+    def on_joined(self, join: StampJoin, joined: Joined) -> None:
+        self._compute([joined])
+
+    def _compute(self, steps: list[Joined]) -> None:
+        for joined in steps:
+            self.timed_step(lambda j=joined: self._step(j))
+
+    def _step(self, joined: Joined) -> bool:
+        v = joined.values
+        quat, (q, _dq), mode, stance, tau = v["imu"], v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
+        level = body_attitude(quat, 0.0)  # the pitch does not depend on the reference plane
+        ref = mode.reference_pitch(level.pitch)
+        att = level if ref == 0.0 else body_attitude(quat, ref)
+        result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION)
+        limit = self.params.thrusters.limit
+        if not (msgs.all_finite(result.thrust, result.requested, result.unallocated) and np.all(np.abs(result.thrust) <= limit)):
+            self.diag.nonfinite(f"thrust {result.thrust}")
+            return False
+        msg = msgs.fill_thruster_command(ThrusterCommand(), result)
+        msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
+        self.pub.publish(msg)
+        return True
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(AllocatorNode, args, __doc__)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,144 @@
+"""The CPG node ``cpg``: the Hopf network (12)-(13) and the gait mapping (14)/(18)-(20).
+
+    ros2 run huhr_cpg cpg_node --ros-args -p scenario:=paper
+    python -m huhr_cpg.cpg_node --ros-args -r __ns:=/robot2
+
+For each step t_k it joins ``imu`` and ``gait_mode`` stamped t_k and runs
+huhr_core.planner.GaitPlanner.update: the network advances by the difference of input stamps
+(never by wall or node time), so the same stamped inputs give the same targets. Pitch, roll and
+the in-plane heading come from huhr_core.attitude.body_attitude, measured in the plane that
+``GaitMode`` and the scenario give (ModeOutput.reference_pitch). It publishes ``cpg_state`` and
+``hip_targets`` (continuous, unwrapped angles) stamped t_k.
+
+``desired_yaw`` (std_msgs/Float64, rad, the heading in the plane: on the floor the yaw from +x,
+on a wall 0 = straight up) is accepted at any time and used from the next step on; it is wrapped
+to (-pi, pi], a non-finite value is rejected. Default: the scenario's desired_yaw. The value in
+use is on /diagnostics (``desired_yaw``). The message has no stamp: for a run that repeats bit
+for bit, send it while no step is in flight (e.g. with the bridge paused).
+
+Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
+  subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64)
+  publishes   cpg_state (huhr_msgs/CpgState), hip_targets (huhr_msgs/HipTargets), /diagnostics
+
+Parameters:
+  scenario (string, read-only, default "paper"): scenario name or file (plane pitches, desired yaw).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64
+
+from huhr_core.angles import wrap_to_pi
+from huhr_core.attitude import body_attitude
+from huhr_core.mode import TRANSITION
+from huhr_core.params import Params
+from huhr_core.planner import GaitPlanner
+from huhr_core.scenario import load_scenario
+from huhr_msgs.msg import CpgState, GaitMode, HipTargets
+from huhr_ros import msgs, qos
+from huhr_ros.node import ControllerNode, run
+from huhr_ros.params import declare_node_parameter
+from huhr_ros.sync import Joined, StampJoin
+
+
+class CpgNode(ControllerNode):
+    node_name = "cpg"
+
+    def start(self) -> None:
+        self.setup_common(["imu", "gait_mode", "desired_yaw"], on_params=self._on_params)
+        name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: plane pitches and the default desired yaw")
+        self.scenario = load_scenario(name)
+        self.pitches = self.scenario.pitches
+        self.desired_yaw = self._wrap(self.scenario.desired_yaw)
+        self.planner = GaitPlanner(self.params)
+        self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
+        self.pub_targets = self.advertise(HipTargets, "hip_targets", qos.CONTROL)
+        self.subscribe(Imu, "imu", self._on_imu, qos.CONTROL)
+        self.subscribe(GaitMode, "gait_mode", self._on_mode, qos.CONTROL)
+        self.subscribe(Float64, "desired_yaw", self._on_desired_yaw, qos.OPERATOR)
+        self.join = self.make_join("imu", ["gait_mode"], on_time_reset=self._on_time_reset)
+        self.diag.extra["desired_yaw"] = self.desired_yaw
+        self.get_logger().info(
+            f"scenario {self.scenario.name!r}, desired yaw {self.desired_yaw:g} rad, omega {self.params.cpg.omega:g} Hz; "
+            f"params {self.robot.file}")
+
+    def _on_params(self, params: Params) -> None:
+        c = params.cpg
+        net = self.planner.network
+        net.omega, net.radius, net.sigma, net.coupling = c.omega, c.radius, c.sigma, c.coupling
+        self.planner.params = params
+
+    def _on_time_reset(self) -> None:
+        self.get_logger().warning("sim time went back: the CPG network starts again from its initial state")
+        self.planner = GaitPlanner(self.params)
+
+    def _on_desired_yaw(self, msg: Float64) -> None:
+        value = float(msg.data)
+        if not math.isfinite(value):
+            self.diag.reject("desired_yaw", f"desired_yaw = {value!r} is not finite; keeping {self.desired_yaw:g} rad")
+            return
+        self.desired_yaw = self._wrap(value)
+        self.diag.extra["desired_yaw"] = self.desired_yaw
+
+    @staticmethod
+    def _wrap(value: float) -> float:
+        """Into (-pi, pi]; a value already there passes unchanged (bit for bit)."""
+        return float(value) if -math.pi < value <= math.pi else float(wrap_to_pi(value))
+
+    def _on_imu(self, msg: Imu) -> None:
+        t = msgs.stamp_ns(msg.header.stamp)
+        q, reason = msgs.imu_orientation(msg)
+        if q is None:
+            self.diag.reject("imu", reason)
+            self._compute(self.join.reject("imu", t))
+        else:
+            self._compute(self.join.add("imu", t, q))
+
+    def _on_mode(self, msg: GaitMode) -> None:
+        t = msgs.stamp_ns(msg.header.stamp)
+        mode, reason = msgs.mode_output(msg, msgs.seconds(t), self.pitches)
+        if mode is None:
+            self.diag.reject("gait_mode", reason)
+            self._compute(self.join.reject("gait_mode", t))
+        else:
+            self._compute(self.join.add("gait_mode", t, mode))
+
+    def on_joined(self, join: StampJoin, joined: Joined) -> None:
+        self._compute([joined])
+
+    def _compute(self, steps: list[Joined]) -> None:
+        for joined in steps:
+            self.timed_step(lambda j=joined: self._step(j))
+
+    def _step(self, joined: Joined) -> bool:
+        t = msgs.seconds(joined.stamp_ns)
+        q, mode = joined.values["imu"], joined.values["gait_mode"]
+        level = body_attitude(q, 0.0)  # the pitch does not depend on the reference plane
+        ref = mode.reference_pitch(level.pitch)
+        att = level if ref == 0.0 else body_attitude(q, ref)
+        out = self.planner.update(t, att.pitch, att.heading, self.desired_yaw, mode.mode == TRANSITION, mode.leg_wall_pitch,
+                                  mode.from_pitch)
+        if not msgs.all_finite(out.u, out.v, out.phase, out.position, out.velocity, out.support_angle, out.swing_angle,
+                               out.wall_pitch, out.delta_theta):
+            self.diag.nonfinite(f"cpg_state/hip_targets at t = {t:.9g} s")
+            return False
+        stamp = msgs.time_from_ns(joined.stamp_ns)
+        state = msgs.fill_cpg_state(CpgState(), out)
+        state.header.stamp = stamp
+        targets = msgs.fill_hip_targets(HipTargets(), out)
+        targets.header.stamp = stamp
+        self.pub_targets.publish(targets)  # first: the PD, then the allocator, wait on it
+        self.pub_state.publish(state)
+        return True
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(CpgNode, args, __doc__)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

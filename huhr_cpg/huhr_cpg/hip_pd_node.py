@@ -1,0 +1,89 @@
+"""The hip PD node ``hip_pd``: tau of (15) from the hip targets and the encoders.
+
+    ros2 run huhr_cpg hip_pd_node
+    python -m huhr_cpg.hip_pd_node --ros-args -r __ns:=/robot2
+
+For each step t_k it joins ``joint_states`` (hip_1..hip_6, q_i modulo 2 pi) and ``hip_targets``
+(unwrapped q_i^d) stamped t_k and publishes ``hip_efforts`` stamped t_k:
+huhr_core.pd.pd_torque with the wrapped position error, k_p = hip_motor.kp, k_d = hip_motor.kd,
+clamped to +-hip_motor.effort_limit. A non-finite input is rejected (that step gets no command;
+the driver holds the last one). An empty joint_states.velocity reads as zeros.
+
+Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
+  subscribes  joint_states (sensor_msgs/JointState), hip_targets (huhr_msgs/HipTargets)
+  publishes   hip_efforts (huhr_msgs/HipEfforts), /diagnostics
+
+hip_motor.kp, hip_motor.kd and hip_motor.effort_limit may be set while running.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from sensor_msgs.msg import JointState
+
+from huhr_core.pd import pd_torque
+from huhr_msgs.msg import HipEfforts, HipTargets
+from huhr_ros import msgs, qos
+from huhr_ros.node import ControllerNode, run
+from huhr_ros.sync import Joined, StampJoin
+
+
+class HipPdNode(ControllerNode):
+    node_name = "hip_pd"
+
+    def start(self) -> None:
+        self.setup_common(["joint_states", "hip_targets"])
+        self.pub = self.advertise(HipEfforts, "hip_efforts", qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self._on_joints, qos.CONTROL)
+        self.subscribe(HipTargets, "hip_targets", self._on_targets, qos.CONTROL)
+        self.join = self.make_join("joint_states", ["hip_targets"])
+        m = self.params.hip_motor
+        self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
+
+    def _on_joints(self, msg: JointState) -> None:
+        t = msgs.stamp_ns(msg.header.stamp)
+        reading, reason = msgs.joint_reading(msg)
+        if reading is None:
+            self.diag.reject("joint_states", reason)
+            self._compute(self.join.reject("joint_states", t))
+        else:
+            self._compute(self.join.add("joint_states", t, reading))
+
+    def _on_targets(self, msg: HipTargets) -> None:
+        t = msgs.stamp_ns(msg.header.stamp)
+        targets, reason = msgs.hip_targets(msg)
+        if targets is None:
+            self.diag.reject("hip_targets", reason)
+            self._compute(self.join.reject("hip_targets", t))
+        else:
+            self._compute(self.join.add("hip_targets", t, targets))
+
+    def on_joined(self, join: StampJoin, joined: Joined) -> None:
+        self._compute([joined])
+
+    def _compute(self, steps: list[Joined]) -> None:
+        for joined in steps:
+            self.timed_step(lambda j=joined: self._step(j))
+
+    def _step(self, joined: Joined) -> bool:
+        (q, dq), (qd, dqd) = joined.values["joint_states"], joined.values["hip_targets"]
+        m = self.params.hip_motor
+        tau = pd_torque(qd, dqd, q, dq, m.kp, m.kd, m.effort_limit)
+        if not (msgs.all_finite(tau) and np.all(np.abs(tau) <= m.effort_limit)):
+            self.diag.nonfinite(f"hip_efforts {tau}")
+            return False
+        msg = HipEfforts()
+        msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
+        msg.effort = np.asarray(tau, dtype=np.float64)
+        self.pub.publish(msg)
+        return True
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(HipPdNode, args, __doc__)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

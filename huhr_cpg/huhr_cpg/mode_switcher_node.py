@@ -1,0 +1,111 @@
+"""The mode switcher node ``mode_switcher``: c1/c2 of (21) and the plane each leg stands on.
+
+    ros2 run huhr_cpg mode_switcher_node --ros-args -p scenario:=paper
+    python -m huhr_cpg.mode_switcher_node --ros-args -r __ns:=/robot2
+
+For each ``imu`` stamped t_k it computes huhr_core.mode.ModeSwitcher.update(t_k, theta, d) and
+publishes ``gait_mode`` stamped t_k: theta is the body pitch of the IMU orientation, d the
+``wall_distance`` stamped t_k. When no range sensor is present (no publisher on wall_distance,
+or ``use_range`` false) d is None and c1 falls back to the pitch-rise detector of Sec. IV; a
+rejected (NaN) range also gives None for that step. The planes come from the scenario.
+
+Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
+  subscribes  imu (sensor_msgs/Imu), wall_distance (sensor_msgs/Range, +inf: nothing ahead)
+  publishes   gait_mode (huhr_msgs/GaitMode), /diagnostics (diagnostic_msgs/DiagnosticArray)
+
+Parameters:
+  scenario (string, read-only, default "paper"): scenario name or file; its plane pitches.
+  use_range (bool, read-only, default true): use wall_distance when it has a publisher.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from sensor_msgs.msg import Imu, Range
+
+from huhr_core.attitude import body_attitude
+from huhr_core.mode import ModeSwitcher
+from huhr_core.params import Params
+from huhr_core.scenario import load_scenario
+from huhr_msgs.msg import GaitMode
+from huhr_ros import msgs, qos
+from huhr_ros.node import ControllerNode, run
+from huhr_ros.params import declare_node_parameter
+from huhr_ros.sync import Joined, StampJoin
+
+
+class ModeSwitcherNode(ControllerNode):
+    node_name = "mode_switcher"
+
+    def start(self) -> None:
+        self.setup_common(["imu", "wall_distance"], on_params=self._on_params)
+        name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: the planes the robot meets")
+        self.scenario = load_scenario(name)
+        self.use_range = bool(declare_node_parameter(
+            self, "use_range", True, "use wall_distance for c1 when it has a publisher; else the pitch-rise fallback"))
+        self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
+        self.pub = self.advertise(GaitMode, "gait_mode", qos.CONTROL)
+        self.subscribe(Imu, "imu", self._on_imu, qos.CONTROL)
+        others, optional = [], {}
+        if self.use_range:
+            self.sub_range = self.subscribe(Range, "wall_distance", self._on_range, qos.CONTROL)
+            others, optional = ["wall_distance"], {"wall_distance": lambda: self.sub_range.get_publisher_count() > 0}
+        self.join = self.make_join("imu", others, optional=optional, on_time_reset=self._on_time_reset)
+        self.get_logger().info(
+            f"scenario {self.scenario.name!r} ({len(self.scenario.planes)} planes), "
+            f"c1 from {'wall_distance, else ' if self.use_range else ''}the pitch rise; params {self.robot.file}")
+
+    def _on_params(self, params: Params) -> None:
+        self.switcher.params = params
+        self.switcher.detector.rise = params.switching.pitch_rise  # the detector keeps its samples
+        self.switcher.detector.window = params.switching.pitch_rise_window
+
+    def _on_time_reset(self) -> None:
+        self.get_logger().warning("sim time went back: the mode switcher starts again on the floor")
+        self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
+
+    def _on_imu(self, msg: Imu) -> None:
+        t = msgs.stamp_ns(msg.header.stamp)
+        q, reason = msgs.imu_orientation(msg)
+        if q is None:
+            self.diag.reject("imu", reason)
+            self._compute(self.join.reject("imu", t))
+        else:
+            self._compute(self.join.add("imu", t, q))
+
+    def _on_range(self, msg: Range) -> None:
+        t = msgs.stamp_ns(msg.header.stamp)
+        d, reason = msgs.range_distance(msg)
+        if d is None:
+            self.diag.reject("wall_distance", reason)
+            self._compute(self.join.reject("wall_distance", t))
+        else:
+            self._compute(self.join.add("wall_distance", t, d))
+
+    def on_joined(self, join: StampJoin, joined: Joined) -> None:
+        self._compute([joined])
+
+    def _compute(self, steps: list[Joined]) -> None:
+        for joined in steps:
+            self.timed_step(lambda j=joined: self._step(j))
+
+    def _step(self, joined: Joined) -> bool:
+        t = msgs.seconds(joined.stamp_ns)
+        pitch = body_attitude(joined.values["imu"], 0.0).pitch
+        out = self.switcher.update(t, pitch, joined.values.get("wall_distance"))
+        if not msgs.all_finite(out.wall_pitch, out.leg_wall_pitch):
+            self.diag.nonfinite("gait_mode")
+            return False
+        msg = msgs.fill_gait_mode(GaitMode(), out)
+        msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
+        self.pub.publish(msg)
+        return True
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(ModeSwitcherNode, args, __doc__)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,153 @@
+"""/diagnostics of a controller node: rejected inputs, dropped steps and callback timing.
+
+One ``diagnostic_msgs/DiagnosticStatus`` named after the node (``/huhr/cpg``), published every
+``period_s`` wall seconds. Level WARN when something was rejected or dropped since the last
+report, else OK. Values (strings; floats with repr so that they parse back exactly):
+``steps`` (published steps), ``rejected_<input>`` per input, ``rejected_total``,
+``nonfinite_outputs`` (computed values that were not published), the join counters of
+``huhr_ros.sync.JoinStats``, ``compute_p50_us`` / ``compute_p99_us`` / ``compute_max_us``
+(wall time inside the step callback: compute and publish, over the last ``window`` steps),
+``cpu_p50_us`` / ``cpu_p99_us`` (the same as thread CPU time: without the time the process
+waited for a core) and
+``last_problem``, and the graph as this node sees it: ``publishers_<topic>`` for each of its
+subscriptions and ``subscribers_<topic>`` for each of its publishers (a launcher can wait on
+these until every input and output is matched).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from huhr_ros import qos
+from huhr_ros.sync import JoinStats
+
+HARDWARE_ID = "huhr"
+
+
+def render(v: Any) -> str:
+    """A diagnostic value as text: true/false, floats with repr, else str."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def values_of(status: DiagnosticStatus) -> dict[str, str]:
+    """The key/value pairs of a status, as a dict."""
+    return {kv.key: kv.value for kv in status.values}
+
+
+class Diagnostics:
+    """Counters and timing of one node, published on /diagnostics."""
+
+    def __init__(self, node: Node, inputs: Iterable[str], period_s: float, window: int = 5000) -> None:
+        self.node = node
+        self.rejected = {name: 0 for name in inputs}
+        self.nonfinite_outputs = 0
+        self.steps = 0
+        self.last_problem = ""
+        self.join_stats: list[JoinStats] = []
+        self.compute_s: deque[float] = deque(maxlen=window)
+        self.cpu_s: deque[float] = deque(maxlen=window)
+        self.extra: dict[str, Any] = {}
+        """Node-specific values (the cpg node's current desired_yaw)."""
+        self._subscriptions: dict[str, Any] = {}
+        self._publishers: dict[str, Any] = {}
+        self._bad_reported = 0
+        self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
+        self._timer = node.create_timer(period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def watch(self, topic: str, endpoint: Any) -> None:
+        """Report the peers of a subscription (publishers_<topic>) or publisher (subscribers_<topic>)."""
+        if hasattr(endpoint, "get_publisher_count"):
+            self._subscriptions[topic] = endpoint
+        else:
+            self._publishers[topic] = endpoint
+
+    def reject(self, name: str, reason: str) -> None:
+        """Count a rejected input and log it (throttled)."""
+        self.rejected[name] = self.rejected.get(name, 0) + 1
+        self.problem(f"rejected {name}: {reason}")
+
+    def nonfinite(self, what: str) -> None:
+        """Count a computed output that was withheld (non-finite or out of its limits)."""
+        self.nonfinite_outputs += 1
+        self.problem(f"not published: {what}")
+
+    def problem(self, text: str) -> None:
+        self.last_problem = text
+        self.node.get_logger().warning(text, throttle_duration_sec=1.0)
+
+    def step_done(self, seconds: float, cpu_seconds: float) -> None:
+        """One published step that took ``seconds`` (wall) and ``cpu_seconds`` (thread CPU) inside the callback."""
+        self.steps += 1
+        self.compute_s.append(seconds)
+        self.cpu_s.append(cpu_seconds)
+
+    def bad_total(self) -> int:
+        dropped = sum(s.dropped for s in self.join_stats)
+        return sum(self.rejected.values()) + self.nonfinite_outputs + dropped
+
+    def timing(self) -> dict[str, float]:
+        """compute_p50_us, compute_p99_us, compute_max_us over the window ({} before a step)."""
+        if not self.compute_s:
+            return {}
+        a = np.asarray(self.compute_s) * 1e6
+        c = np.asarray(self.cpu_s) * 1e6
+        return {
+            "compute_p50_us": float(np.percentile(a, 50)),
+            "compute_p99_us": float(np.percentile(a, 99)),
+            "compute_max_us": float(a.max()),
+            "cpu_p50_us": float(np.percentile(c, 50)),
+            "cpu_p99_us": float(np.percentile(c, 99)),
+        }
+
+    def values(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"steps": self.steps}
+        out.update({f"rejected_{k}": v for k, v in self.rejected.items()})
+        out["rejected_total"] = sum(self.rejected.values())
+        out["nonfinite_outputs"] = self.nonfinite_outputs
+        totals: dict[str, int] = {}
+        for stats in self.join_stats:
+            for k, v in stats.as_dict().items():
+                totals[k] = totals.get(k, 0) + v
+        out.update(totals)
+        out.update(self.timing())
+        out.update(self.extra)
+        out.update({f"publishers_{t}": sub.get_publisher_count() for t, sub in self._subscriptions.items()})
+        out.update({f"subscribers_{t}": pub.get_subscription_count() for t, pub in self._publishers.items()})
+        out["last_problem"] = self.last_problem
+        return out
+
+    def publish(self) -> None:
+        bad = self.bad_total()
+        level = DiagnosticStatus.WARN if bad > self._bad_reported else DiagnosticStatus.OK
+        self._bad_reported = bad
+        status = DiagnosticStatus()
+        status.level = level
+        status.name = self.node.get_fully_qualified_name()
+        status.hardware_id = HARDWARE_ID
+        status.message = self.last_problem if level == DiagnosticStatus.WARN else "running"
+        status.values = [KeyValue(key=k, value=render(v)) for k, v in self.values().items()]
+        msg = DiagnosticArray()
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        msg.status = [status]
+        self._pub.publish(msg)
+
+    def summary(self) -> str:
+        """One line for the log at shutdown."""
+        t = self.timing()
+        text = f"{self.steps} steps"
+        if t:
+            text += (f"; step callback p50 {t['compute_p50_us']:.0f} us, p99 {t['compute_p99_us']:.0f} us, max {t['compute_max_us']:.0f} us"
+                     f" (thread CPU p50 {t['cpu_p50_us']:.0f} us, p99 {t['cpu_p99_us']:.0f} us)")
+        text += f"; {sum(self.rejected.values())} rejected inputs, {sum(s.dropped for s in self.join_stats)} dropped steps"
+        return text

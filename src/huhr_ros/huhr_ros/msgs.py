@@ -1,0 +1,203 @@
+"""Checked conversions between the HUHR topics and huhr_core's arrays.
+
+Each ``*_from_msg`` returns ``(value, "")`` or ``(None, reason)``: a malformed or non-finite
+input is rejected with the reason, never passed on. Each ``fill_*`` writes a huhr_core result
+into a message. Frames: messages are REP-103 (base_link, ENU world); huhr_core.frames converts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from builtin_interfaces.msg import Time
+
+from huhr_core.frames import wrench_to_ros
+from huhr_core.mode import CLIMB, TRANSITION, ModeOutput
+
+NS_PER_S = 1_000_000_000
+JOINT_NAMES = tuple(f"hip_{i}" for i in range(1, 7))
+N_LEGS = 6
+N_THRUSTERS = 8
+BASE_FRAME = "base_link"
+PITCH_MATCH = 1e-9
+"""rad: a GaitMode's wall_pitch must equal the scenario's plane pitch to this."""
+
+
+# --- time ---
+
+def stamp_ns(stamp: Any) -> int:
+    """Integer nanoseconds of a builtin_interfaces/Time."""
+    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+
+
+def time_from_ns(ns: int) -> Time:
+    """builtin_interfaces/Time of integer nanoseconds."""
+    sec, nanosec = divmod(int(ns), NS_PER_S)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def seconds(ns: int) -> float:
+    """The stamp in seconds as huhr_core takes it: ns / 1e9 (one rounding, the same in every node)."""
+    return ns / NS_PER_S
+
+
+# --- inputs ---
+
+def _finite(values: Any, n: int, what: str) -> tuple[np.ndarray | None, str]:
+    try:
+        a = np.array(values, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        return None, f"{what}: not an array of numbers"
+    if a.size != n:
+        return None, f"{what}: expected {n} values, got {a.size}"
+    bad = np.flatnonzero(~np.isfinite(a))
+    if bad.size:
+        return None, f"{what}[{int(bad[0])}] = {a[bad[0]]!r} is not finite"
+    return a, ""
+
+
+def imu_orientation(msg: Any) -> tuple[np.ndarray | None, str]:
+    """The base_link-in-ENU quaternion (x, y, z, w) of a sensor_msgs/Imu."""
+    if msg.orientation_covariance[0] == -1.0:
+        return None, "imu: orientation_covariance[0] = -1 (no orientation estimate)"
+    o = msg.orientation
+    q, reason = _finite([o.x, o.y, o.z, o.w], 4, "imu.orientation")
+    if q is None:
+        return None, reason
+    n = float(np.linalg.norm(q))
+    if not 0.5 < n < 1.5:
+        return None, f"imu.orientation: norm {n:g} is not a unit quaternion"
+    return q, ""
+
+
+def joint_reading(msg: Any, names: Sequence[str] = JOINT_NAMES) -> tuple[tuple[np.ndarray, np.ndarray] | None, str]:
+    """(q, dq) of the hips from a sensor_msgs/JointState, in leg order, by joint name.
+
+    An empty velocity array reads as zeros (JointState allows it)."""
+    index = {str(n): i for i, n in enumerate(msg.name)}
+    missing = [n for n in names if n not in index]
+    if missing:
+        return None, f"joint_states: no joint named {missing[0]}"
+    if len(msg.position) != len(msg.name) or (len(msg.velocity) not in (0, len(msg.name))):
+        return None, f"joint_states: {len(msg.name)} names, {len(msg.position)} positions, {len(msg.velocity)} velocities"
+    order = [index[n] for n in names]
+    q, reason = _finite([msg.position[i] for i in order], len(names), "joint_states.position")
+    if q is None:
+        return None, reason
+    if len(msg.velocity):
+        dq, reason = _finite([msg.velocity[i] for i in order], len(names), "joint_states.velocity")
+        if dq is None:
+            return None, reason
+    else:
+        dq = np.zeros(len(names))
+    return (q, dq), ""
+
+
+def range_distance(msg: Any) -> tuple[float | None, str]:
+    """d of (21) from a sensor_msgs/Range. REP-117: +inf is 'nothing within max_range' (kept, no
+    c1); -inf is 'closer than min_range' (read as min_range); NaN is rejected."""
+    r = float(msg.range)
+    if math.isnan(r):
+        return None, "wall_distance.range is NaN"
+    if r == -math.inf:
+        lo = float(msg.min_range)
+        return (lo if math.isfinite(lo) and lo >= 0 else 0.0), ""
+    return r, ""
+
+
+def mode_output(msg: Any, t: float, pitches: Sequence[float]) -> tuple[ModeOutput | None, str]:
+    """The ModeOutput a huhr_msgs/GaitMode carries, with the plane being left (``from_pitch``)
+    taken from the scenario's plane pitches: plane wall_index - 1 in a transition, else the
+    current one. Rejected if it does not fit the scenario."""
+    mode, k = int(msg.mode), int(msg.wall_index)
+    if mode not in (CLIMB, TRANSITION):
+        return None, f"gait_mode.mode = {mode} is neither CLIMB (0) nor TRANSITION (1)"
+    if not (k < len(pitches) and (mode == CLIMB or k >= 1)):
+        return None, f"gait_mode.wall_index = {k} does not fit the scenario's {len(pitches)} planes in mode {mode}"
+    legs, reason = _finite(msg.leg_wall_pitch, N_LEGS, "gait_mode.leg_wall_pitch")
+    if legs is None:
+        return None, reason
+    wall = float(msg.wall_pitch)
+    if not (math.isfinite(wall) and abs(wall - pitches[k]) <= PITCH_MATCH):
+        return None, f"gait_mode.wall_pitch = {wall!r} is not the scenario's plane {k} pitch {pitches[k]!r}"
+    from_pitch = float(pitches[k - 1]) if mode == TRANSITION else float(pitches[k])
+    return ModeOutput(t=t, mode=mode, wall_index=k, wall_pitch=wall, leg_wall_pitch=legs, c1=bool(msg.c1), c2=bool(msg.c2),
+                      from_pitch=from_pitch), ""
+
+
+def efforts(msg: Any) -> tuple[np.ndarray | None, str]:
+    """tau (6,) of a huhr_msgs/HipEfforts."""
+    return _finite(msg.effort, N_LEGS, "hip_efforts.effort")
+
+
+def hip_targets(msg: Any) -> tuple[tuple[np.ndarray, np.ndarray] | None, str]:
+    """(q^d, dq^d) of a huhr_msgs/HipTargets."""
+    qd, reason = _finite(msg.position, N_LEGS, "hip_targets.position")
+    if qd is None:
+        return None, reason
+    dqd, reason = _finite(msg.velocity, N_LEGS, "hip_targets.velocity")
+    if dqd is None:
+        return None, reason
+    return (qd, dqd), ""
+
+
+def stance(msg: Any) -> tuple[np.ndarray | None, str]:
+    """a_i (6,) of a huhr_msgs/CpgState (stance flags; u and v must be finite)."""
+    for name in ("u", "v"):
+        _, reason = _finite(getattr(msg, name), N_LEGS, f"cpg_state.{name}")
+        if reason:
+            return None, reason
+    if len(msg.stance) != N_LEGS:
+        return None, f"cpg_state.stance: expected {N_LEGS} values, got {len(msg.stance)}"
+    return np.array([bool(s) for s in msg.stance]), ""
+
+
+# --- outputs ---
+
+def all_finite(*arrays: Any) -> bool:
+    """True when every value of every array (or scalar) is finite."""
+    return bool(np.isfinite(np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in arrays])).all())
+
+
+def fill_gait_mode(msg: Any, out: ModeOutput) -> Any:
+    msg.mode = int(out.mode)
+    msg.wall_index = int(out.wall_index)
+    msg.wall_pitch = float(out.wall_pitch)
+    msg.leg_wall_pitch = np.asarray(out.leg_wall_pitch, dtype=np.float64)
+    msg.c1 = bool(out.c1)
+    msg.c2 = bool(out.c2)
+    return msg
+
+
+def fill_cpg_state(msg: Any, out: Any) -> Any:
+    msg.u = np.asarray(out.u, dtype=np.float64)
+    msg.v = np.asarray(out.v, dtype=np.float64)
+    msg.phase = np.asarray(out.phase, dtype=np.float64)
+    msg.stance = [bool(s) for s in out.stance]
+    msg.cycle = np.clip(np.asarray(out.cycle), 0, 2**32 - 1).astype(np.uint32)
+    return msg
+
+
+def fill_hip_targets(msg: Any, out: Any) -> Any:
+    for name in ("position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta"):
+        setattr(msg, name, np.asarray(getattr(out, name), dtype=np.float64))
+    return msg
+
+
+def _fill_wrench(w: Any, paper: np.ndarray) -> None:
+    ros = wrench_to_ros(paper)
+    w.force.x, w.force.y, w.force.z = (float(v) for v in ros[:3])
+    w.torque.x, w.torque.y, w.torque.z = (float(v) for v in ros[3:])
+
+
+def fill_thruster_command(msg: Any, result: Any) -> Any:
+    """ThrusterCommand from an AllocationResult; the wrenches go from the paper frame to base_link."""
+    msg.header.frame_id = BASE_FRAME
+    msg.thrust = np.asarray(result.thrust, dtype=np.float64)
+    msg.saturated = [bool(s) for s in result.saturated]
+    _fill_wrench(msg.requested, np.asarray(result.requested, dtype=float))
+    _fill_wrench(msg.unallocated, np.asarray(result.unallocated, dtype=float))
+    return msg

@@ -1,0 +1,209 @@
+"""The stamp join: a node computes control step k from the inputs stamped for step k.
+
+One input is the *primary* (its stamps define the steps); the others are joined to it:
+
+- **exact**: a sample of every input carries the primary's stamp (lockstep, replay): the step
+  is computed as soon as the last of them arrives, whatever order they came in;
+- **within tolerance** (a real driver, sensors not stamped together): once an input's exact
+  sample can no longer come (a later sample of it has arrived: each topic arrives in stamp
+  order), or after ``timeout_s`` wall seconds, the step takes the latest sample of that input
+  whose stamp lies within ``tolerance_ns`` of the step's; without one, the step is dropped
+  (counted). Waiting for the exact sample first keeps lockstep runs deterministic.
+
+An *optional* input (the range sensor) is waited for only while its ``present()`` says a source
+exists; otherwise, or if its sample for the step was rejected, the step gets ``None`` for it.
+A required input rejected for a step (non-finite, malformed) drops that step.
+
+Steps are produced in stamp order. A primary stamp older than the last step means sim time went
+back (the simulator was reset): the join starts over and ``on_time_reset`` is called. Pure
+Python, no ROS: ``now`` comes from ``clock`` (``time.monotonic``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+REJECTED = object()
+"""Marker stored for an input rejected at a stamp (so the step resolves at once)."""
+
+_WAIT = object()
+_DROP = object()
+
+
+@dataclass(frozen=True)
+class Joined:
+    """The inputs of one step: ``values[name]`` (None for an absent optional input)."""
+
+    stamp_ns: int
+    values: dict[str, Any]
+    exact: bool
+
+
+@dataclass
+class JoinStats:
+    """Counters of the join, for /diagnostics."""
+
+    exact: int = 0
+    approximate: int = 0
+    dropped: int = 0
+    timeouts: int = 0
+    duplicates: int = 0
+    overflow: int = 0
+    time_resets: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        return {
+            "joined_exact": self.exact,
+            "joined_within_tolerance": self.approximate,
+            "steps_dropped": self.dropped,
+            "join_timeouts": self.timeouts,
+            "duplicate_stamps": self.duplicates,
+            "pending_overflow": self.overflow,
+            "time_resets": self.time_resets,
+        }
+
+
+class StampJoin:
+    """Joins inputs by header stamp (integer nanoseconds)."""
+
+    def __init__(
+        self,
+        primary: str,
+        others: Iterable[str] = (),
+        *,
+        tolerance_ns: int,
+        timeout_s: float,
+        optional: Mapping[str, Callable[[], bool]] | None = None,
+        depth: int = 16,
+        clock: Callable[[], float] = time.monotonic,
+        on_time_reset: Callable[[], None] | None = None,
+    ) -> None:
+        if tolerance_ns < 0 or not timeout_s > 0 or depth < 1:
+            raise ValueError(f"need tolerance_ns >= 0, timeout_s > 0, depth >= 1; got {tolerance_ns}, {timeout_s}, {depth}")
+        self.primary = primary
+        self.others = tuple(others)
+        self.optional = dict(optional or {})
+        unknown = set(self.optional) - set(self.others)
+        if unknown or primary in self.others:
+            raise ValueError(f"optional inputs must be among the others, and the primary not: {sorted(unknown)}")
+        self.tolerance_ns = int(tolerance_ns)
+        self.timeout_s = float(timeout_s)
+        self.depth = int(depth)
+        self.clock = clock
+        self.on_time_reset = on_time_reset
+        self.stats = JoinStats()
+        self.last_ns: int | None = None
+        self._samples: dict[str, dict[int, Any]] = {name: {} for name in (primary, *self.others)}
+        self._pending: dict[int, float] = {}  # primary stamp -> wall arrival; insertion order is stamp order
+
+    # --- input ---
+
+    def add(self, name: str, stamp_ns: int, value: Any) -> list[Joined]:
+        """Store a sample of ``name`` stamped ``stamp_ns``; return the steps it completes."""
+        self._store(name, int(stamp_ns), value)
+        return self.poll()
+
+    def reject(self, name: str, stamp_ns: int) -> list[Joined]:
+        """Record that the sample of ``name`` at ``stamp_ns`` was rejected."""
+        self._store(name, int(stamp_ns), REJECTED)
+        return self.poll()
+
+    def _store(self, name: str, t: int, value: Any) -> None:
+        buf = self._samples[name]
+        if name == self.primary:
+            newest = max(self._pending, default=self.last_ns)
+            if t in self._pending or t == self.last_ns:
+                self.stats.duplicates += 1
+                return
+            if newest is not None and t < newest:
+                self._time_reset(t)
+            self._pending[t] = self.clock()
+            while len(self._pending) > self.depth:
+                del self._pending[next(iter(self._pending))]
+                self.stats.overflow += 1
+                self.stats.dropped += 1
+        buf.pop(t, None)
+        buf[t] = value
+        while len(buf) > self.depth:
+            del buf[next(iter(buf))]
+
+    def _time_reset(self, t: int) -> None:
+        """Sim time went back to t: forget the old timeline (samples after t, pending steps)."""
+        self.stats.time_resets += 1
+        self._pending.clear()
+        self.last_ns = None
+        for buf in self._samples.values():
+            for s in [s for s in buf if s > t]:
+                del buf[s]
+        if self.on_time_reset is not None:
+            self.on_time_reset()
+
+    # --- output ---
+
+    def poll(self) -> list[Joined]:
+        """The steps that can be computed now, oldest first (also call it from a wall timer)."""
+        out: list[Joined] = []
+        now = self.clock()
+        while self._pending:
+            t, arrived = next(iter(self._pending.items()))
+            value = self._samples[self.primary].get(t, REJECTED)
+            expired = now - arrived >= self.timeout_s
+            values: dict[str, Any] = {self.primary: value}
+            exact, drop, wait, timed_out = True, value is REJECTED, False, False
+            for name in self.others:
+                if drop:
+                    break
+                v, is_exact, by_timeout = self._resolve(name, t, expired)
+                if v is _WAIT:
+                    wait = True
+                    break
+                if v is _DROP:
+                    drop = True
+                    break
+                values[name] = v
+                exact = exact and is_exact
+                timed_out = timed_out or by_timeout
+            if wait:
+                break
+            del self._pending[t]
+            self.last_ns = t
+            self.stats.timeouts += int(timed_out)
+            if drop:
+                self.stats.dropped += 1
+                continue
+            if exact:
+                self.stats.exact += 1
+            else:
+                self.stats.approximate += 1
+            out.append(Joined(t, values, exact))
+        return out
+
+    def _resolve(self, name: str, t: int, expired: bool) -> tuple[Any, bool, bool]:
+        """(value or _WAIT or _DROP, exact, resolved by the timeout)."""
+        buf = self._samples[name]
+        optional = name in self.optional
+        if t in buf:
+            v = buf[t]
+            if v is REJECTED:
+                return (None if optional else _DROP), True, False
+            return v, True, False
+        if optional and not self.optional[name]():
+            return None, True, False
+        superseded = any(s > t for s in buf)
+        if not (superseded or expired):
+            return _WAIT, False, False
+        best = None
+        for s, v in buf.items():
+            if v is not REJECTED and abs(s - t) <= self.tolerance_ns and (best is None or s > best):
+                best = s
+        if best is None:
+            return (None if optional else _DROP), False, not superseded
+        return buf[best], False, not superseded
+
+    @property
+    def pending(self) -> int:
+        """Steps waiting for inputs."""
+        return len(self._pending)
