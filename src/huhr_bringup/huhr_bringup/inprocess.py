@@ -62,8 +62,9 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
     m = params.hip_motor
     trace = Trace()
     steps = int(round((duration if duration is not None else scenario.duration) / params.control.period))
-    for _ in range(steps):
-        t = sim.time
+    period_ns = round(params.control.period * 1e9)
+    for k in range(steps):
+        t = k * period_ns / 1e9  # exact stamps, as the bridge counts them (not the summed sim.time)
         imu, joints = sim.imu(), sim.joints()
         rng = sim.wall_distance().range if use_range else None
         pitch_now = body_attitude(imu.orientation_xyzw, 0.0).pitch
