@@ -4,6 +4,7 @@
     huhr scenario NAME|FILE       check a scenario and print its planes
     huhr sim [--scenario S]       closed loop in one process: huhr_core + MuJoCo, no DDS
     huhr demo [--out DIR]         the same on the paper's experiment
+    huhr run --scenario S --out D the bridge, the four nodes and the recorder as processes (lockstep)
 
 A user mistake (a bad parameter, a missing file) prints one line naming the file, the key and
 the rule, and exits with status 2. No traceback.
@@ -67,15 +68,33 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     np.savez_compressed(out / "trace.npz", **{k: getattr(trace, k) for k in trace.__dataclass_fields__})
     (out / "kpis.json").write_text(json.dumps(table, indent=2) + "\n")
     paths = figures.write_figures(trace, out, scenario.starts)
-    for key, value in table.items():
-        if isinstance(value, float):
-            print(f"  {key:26s} {value:9.3f}")
-        elif isinstance(value, bool):
-            print(f"  {key:26s} {value!s:>9s}")
-    for failure in table["failures"]:
-        print(f"  not met: {failure}")
+    _print_table(table)
     print(f"  wrote {out / 'trace.npz'}, {out / 'kpis.json'} and {len(paths)} figures")
     return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from huhr_bringup.run import run_stack
+    from huhr_core.scenario import load_scenario
+
+    params = load_params(args.params)
+    scenario = load_scenario(args.scenario)
+    out = Path(args.out)
+    print(f"huhr run: {scenario.name} on the multi-process stack (bridge + 4 nodes over DDS, lockstep) -> {out}")
+    table = run_stack(params, scenario, out, namespace=args.namespace, record=not args.no_record)
+    _print_table(table)
+    print(f"  wrote {out / 'kpis.json'}, figures and logs/ in {out}")
+    return 0 if table["success"] else 1
+
+
+def _print_table(table: dict) -> None:
+    for key, value in table.items():
+        if isinstance(value, bool):
+            print(f"  {key:26s} {value!s:>9s}")
+        elif isinstance(value, float):
+            print(f"  {key:26s} {value:9.3f}")
+    for failure in table.get("failures", []):
+        print(f"  not met: {failure}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,6 +115,13 @@ def build_parser() -> argparse.ArgumentParser:
         d.add_argument("--seed", type=int, default=None, help="sensor-noise seed (default: the scenario's)")
         d.add_argument("--no-range", action="store_true", help="no range sensor: detect the wall by pitch change")
         d.set_defaults(func=_cmd_sim)
+    r = sub.add_parser("run", help="the bridge, the four nodes and the recorder as processes, in lockstep")
+    r.add_argument("--scenario", default="paper", help="scenario name or file")
+    r.add_argument("--params", default=None, help="parameter file (default: the installed one)")
+    r.add_argument("--out", default="bags/runs/run", help="output directory")
+    r.add_argument("--namespace", default="/huhr")
+    r.add_argument("--no-record", action="store_true", help="do not start the recorder")
+    r.set_defaults(func=_cmd_run)
     return parser
 
 

@@ -1,0 +1,140 @@
+"""Processes and a graph to watch them: what a launcher (``huhr run``) and the tests share.
+
+ROS 2 launch is not on PyPI, so HUHR starts its nodes as plain processes
+(``python -m MODULE --ros-args ...``) and watches their /diagnostics to know when every
+connection is up.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from huhr_ros import qos
+
+
+def _param_text(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_param_text(v) for v in value) + "]"
+    return str(value)
+
+
+class NodeProcess:
+    """``python -m MODULE --ros-args -r __ns:=NS -p k:=v ...``, output to a log file."""
+
+    def __init__(self, module: str, log: Path, namespace: str | None = None, params: Mapping[str, Any] | None = None,
+                 env: Mapping[str, str] | None = None, extra_args: Iterable[str] = ()) -> None:
+        self.module, self.log, self.namespace = module, Path(log), namespace
+        args = ["--ros-args"]
+        if namespace:
+            args += ["-r", f"__ns:={namespace}"]
+        for k, v in (params or {}).items():
+            args += ["-p", f"{k}:={_param_text(v)}"]
+        args += list(extra_args)
+        self._out = open(self.log, "w")  # noqa: SIM115 (closed in stop)
+        self.proc = subprocess.Popen([sys.executable, "-m", module, *args], env=dict(env or os.environ), stdout=self._out,
+                                     stderr=subprocess.STDOUT, text=True)
+
+    def output(self) -> str:
+        if not self._out.closed:
+            self._out.flush()
+        return self.log.read_text()
+
+    def running(self) -> bool:
+        return self.proc.poll() is None
+
+    def wait(self, timeout: float) -> int:
+        return self.proc.wait(timeout=timeout)
+
+    def stop(self, timeout: float = 10.0) -> int:
+        """SIGINT, then SIGKILL after ``timeout``; returns the exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if not self._out.closed:
+            self._out.close()
+        return self.proc.returncode
+
+
+class Graph:
+    """One rclpy context, node and executor in the test process."""
+
+    def __init__(self, name: str = "huhr_test_graph", namespace: str = "/") -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, namespace=namespace, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._pubs: list[Any] = []
+        self._subs: list[Any] = []
+
+    def publisher(self, msg_type: type, topic: str) -> Any:
+        pub = self.node.create_publisher(msg_type, topic, qos.CONTROL)
+        self._pubs.append(pub)
+        return pub
+
+    def collect(self, msg_type: type, topic: str, into: list | None = None, fn: Callable[[Any], Any] | None = None) -> list:
+        """Subscribe; every message (or fn(message)) is appended to the returned list."""
+        out = [] if into is None else into
+        sub = self.node.create_subscription(msg_type, topic, (lambda m: out.append(fn(m))) if fn else out.append, qos.CONTROL)
+        self._subs.append(sub)
+        return out
+
+    def spin_until(self, pred: Callable[[], bool], timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if pred():
+                return True
+            self.executor.spin_once(timeout_sec=0.005)
+        return pred()
+
+    def spin_for(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+    def matched(self) -> bool:
+        """Every publisher and subscription made here has a peer."""
+        return all(p.get_subscription_count() > 0 for p in self._pubs) and all(s.get_publisher_count() > 0 for s in self._subs)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.context)
+
+
+class DiagnosticsWatch:
+    """The latest /diagnostics values of one node (by its fully qualified name)."""
+
+    def __init__(self, graph: Graph, fqn: str) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        self.fqn = fqn
+        self.latest: dict[str, str] = {}
+        self.levels: list[int] = []
+        graph.node.create_subscription(DiagnosticArray, "/diagnostics", self._on, qos.DIAGNOSTICS)
+
+    def _on(self, msg: Any) -> None:
+        for status in msg.status:
+            if status.name == self.fqn:
+                self.latest = {kv.key: kv.value for kv in status.values}
+                self.levels.append(int.from_bytes(status.level, "little") if isinstance(status.level, bytes) else int(status.level))
+
+    def count(self, key: str) -> int:
+        return int(self.latest.get(key, "0"))

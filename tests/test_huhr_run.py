@@ -1,0 +1,51 @@
+"""`huhr run`: the supervisor starts the bridge and the four nodes as processes, runs a scenario
+to its end in lockstep, and writes kpis.json and the logs. Bad input never starts anything."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+SCENARIO = """\
+name: run_smoke
+planes:
+  - {pitch_deg: 0, mu: 0.6}
+  - {pitch_deg: 90, distance: 1.2, mu: 0.6}
+start: {yaw: 0.0}
+desired_yaw: 0.0
+duration: 16.0
+expect: {transition_duration_s: 10.0, climb_height_m: 0.3}
+"""
+
+
+def _huhr(*args: str, timeout: float) -> subprocess.CompletedProcess:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([sys.executable, "-m", "huhr_bringup.cli", *args], capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def test_huhr_run_closes_the_loop_and_writes_kpis(tmp_path: Path) -> None:
+    scenario = tmp_path / "run_smoke.yaml"
+    scenario.write_text(SCENARIO)
+    out = tmp_path / "run"
+    proc = _huhr("run", "--scenario", str(scenario), "--out", str(out), "--no-record", timeout=240)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    kpis = json.loads((out / "kpis.json").read_text())
+    assert kpis["success"] is True, kpis["failures"]
+    assert kpis["steps_evaluated"] >= 790  # 16 s of 20 ms steps, each joined across all topics
+    assert 3.0 < kpis["transition_start_s"] < 12.0
+    assert kpis["climb_height_m"] >= 0.3 and kpis["fell_off"] is False
+    for name in ("sim_bridge", "mode_switcher", "cpg", "hip_pd", "allocator"):
+        assert (out / "logs" / f"{name}.log").is_file()
+    assert (out / "fig14_yaw_pitch.png").is_file()
+
+
+def test_huhr_run_refuses_a_bad_scenario_before_starting_anything(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("planes: [{pitch_deg: 0, mu: -1}]\nduration: 5\n")
+    proc = _huhr("run", "--scenario", str(bad), "--out", str(tmp_path / "out"), timeout=60)
+    assert proc.returncode == 2
+    assert "planes[0].mu" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()
