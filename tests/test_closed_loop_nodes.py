@@ -19,7 +19,7 @@ import time
 import numpy as np
 import pytest
 
-from huhr_ros.msgs import seconds, stamp_ns
+from huhr_ros.msgs import stamp_ns
 from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, ros_test_env, unique_namespace
 
 DURATION = 25.0
@@ -157,45 +157,13 @@ def test_the_robot_reaches_the_wall_and_climbs_it(run) -> None:
     assert climbed >= 0.3 and math.isfinite(climbed)
 
 
-def reference_positions(scenario_file: str, steps: int) -> np.ndarray:
-    """CoM positions of steps 0..steps from the in-process loop, timed by the stamps k * period."""
-    from huhr_core.allocation import ThrustPlanner
-    from huhr_core.attitude import body_attitude
-    from huhr_core.mode import TRANSITION, ModeSwitcher
-    from huhr_core.params import load_params
-    from huhr_core.pd import pd_torque
-    from huhr_core.planner import GaitPlanner
-    from huhr_core.scenario import load_scenario
-    from huhr_sim_bridge.sim import HuhrSim
-
-    params, scenario = load_params(), load_scenario(scenario_file)
-    period_ns = round(params.control.period * 1e9)
-    sim = HuhrSim.from_scenario(params, scenario, seed=0)
-    switcher, planner, thrusts = ModeSwitcher(params, scenario.pitches), GaitPlanner(params), ThrustPlanner(params)
-    m = params.hip_motor
-    out = []
-    for k in range(steps + 1):
-        t = seconds(k * period_ns)
-        imu, joints, rng = sim.imu(), sim.joints(), sim.wall_distance().range  # the bridge's order of reads
-        out.append(sim.ground_truth().position)
-        if k == steps:
-            break
-        level = body_attitude(imu.orientation_xyzw, 0.0)
-        mode = switcher.update(t, level.pitch, rng)
-        transition = mode.mode == TRANSITION
-        att = body_attitude(imu.orientation_xyzw, mode.reference_pitch(level.pitch))
-        cpg = planner.update(t, att.pitch, att.heading, scenario.desired_yaw, transition, mode.leg_wall_pitch, mode.from_pitch)
-        tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
-        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition)
-        sim.apply_efforts(tau)
-        sim.apply_thrust(alloc.thrust)
-        sim.step()
-    return np.array(out)
-
-
 def test_the_stack_reproduces_the_in_process_loop_bit_for_bit(run) -> None:
-    pos = np.array([p for _, p in run["truth"]])
-    reference = reference_positions(run["scenario"], len(pos) - 1)
+    from huhr_bringup.inprocess import run as run_in_process
+    from huhr_core.params import load_params
+    from huhr_core.scenario import load_scenario
+
+    pos = np.array([p for _, p in run["truth"]])[:-1]  # the in-process trace holds steps 0 .. N-1
+    reference = run_in_process(load_params(), load_scenario(run["scenario"])).position
     assert pos.shape == reference.shape
     diff = np.abs(pos - reference).max(axis=1)
     first = np.flatnonzero(diff > 0)
