@@ -21,5 +21,5 @@ setup(
     description="The huhr command, the HUHR parameter file and the scenarios.",
     license="Apache-2.0",
     extras_require={"test": ["pytest"]},
-    entry_points={"console_scripts": ["huhr = huhr_bringup.cli:main"]},
+    entry_points={"console_scripts": ["huhr = huhr_bringup.cli:main", "recorder = huhr_bringup.recorder:main"]},
 )

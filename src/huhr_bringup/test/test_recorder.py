@@ -1,0 +1,187 @@
+"""The MCAP recorder over DDS: lossless, readable by rosbags and by mcap from the embedded schemas alone."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from huhr_msgs.msg import HipEfforts  # noqa: E402
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+
+N_FLOAT = 200
+N_HIP = 50
+FLOAT_TOPIC = "/recorder_test/value"
+HIP_TOPIC = "/recorder_test/hip_efforts"
+QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+
+def float_value(i: int) -> float:
+    return 0.25 * i - 7.0
+
+
+def efforts(i: int) -> list[float]:
+    return [i + k / 8.0 for k in range(6)]
+
+
+def stamp_ns(i: int) -> int:
+    return 1000 * 1_000_000_000 + i * 20_000_000  # t = 1000 s + 20 ms steps
+
+
+def env() -> dict[str, str]:
+    e = dict(os.environ)
+    e["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    return e
+
+
+def start_recorder(*params: str) -> subprocess.Popen:
+    args = [sys.executable, "-m", "huhr_bringup.recorder", "--ros-args"]
+    for p in params:
+        args += ["-p", p]
+    return subprocess.Popen(args, env=env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def spin_until(executor, cond, timeout: float, what: str, proc: subprocess.Popen) -> None:
+    deadline = time.monotonic() + timeout
+    while not cond():
+        if proc.poll() is not None:
+            pytest.fail(f"recorder exited early ({proc.returncode}) while waiting for {what}:\n{proc.stdout.read()}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail(f"timed out waiting for {what}:\n{proc.communicate()[0]}")
+        executor.spin_once(timeout_sec=0.05)
+
+
+def record(tmp_path: Path, discovery: bool, compression: str) -> tuple[Path, str]:
+    """Run a recorder, publish the two streams, stop it with SIGINT; returns the bag directory and its log."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    bag = tmp_path / "bag"
+    params = [f"output:={bag}", f"compression:={compression}"]
+    if not discovery:
+        params.append(f"topics:=[{FLOAT_TOPIC},{HIP_TOPIC}]")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = Node("recorder_test_publisher", context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    proc = None
+    try:
+        pub_f = node.create_publisher(Float64, FLOAT_TOPIC, QOS)
+        pub_h = node.create_publisher(HipEfforts, HIP_TOPIC, QOS)
+        counts: dict[str, int] = {}
+
+        def on_diag(msg: DiagnosticArray) -> None:
+            for status in msg.status:
+                if status.name == "/huhr/recorder":
+                    counts.update({kv.key: int(kv.value) for kv in status.values})
+
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+        proc = start_recorder(*params)
+        spin_until(
+            executor, lambda: pub_f.get_subscription_count() and pub_h.get_subscription_count(), 20.0,
+            "the recorder's subscriptions", proc,
+        )
+        for i in range(N_FLOAT):
+            pub_f.publish(Float64(data=float_value(i)))
+            if i < N_HIP:
+                msg = HipEfforts()
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns(i), 1_000_000_000)
+                msg.header.frame_id = f"step{i}"
+                msg.effort = efforts(i)
+                pub_h.publish(msg)
+        # The recorder's own /diagnostics says when everything has arrived.
+        spin_until(
+            executor, lambda: counts.get(FLOAT_TOPIC) == N_FLOAT and counts.get(HIP_TOPIC) == N_HIP, 15.0,
+            "the recorder's diagnostics to reach the published counts", proc,
+        )
+        proc.send_signal(signal.SIGINT)
+        log, _ = proc.communicate(timeout=15)
+        assert proc.returncode == 0, log
+        return bag, log
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+
+def check_rosbags(bag: Path) -> None:
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        conns = {c.topic: c for c in reader.connections}
+        assert conns[FLOAT_TOPIC].msgtype == "std_msgs/msg/Float64"
+        assert conns[HIP_TOPIC].msgtype == "huhr_msgs/msg/HipEfforts"
+        assert conns[FLOAT_TOPIC].msgcount == N_FLOAT and conns[HIP_TOPIC].msgcount == N_HIP
+        floats, hips = [], []
+        for conn, _t, raw in reader.messages(connections=[conns[FLOAT_TOPIC], conns[HIP_TOPIC]]):
+            msg = reader.deserialize(raw, conn.msgtype)
+            (floats if conn.topic == FLOAT_TOPIC else hips).append(msg)
+    assert [m.data for m in floats] == [float_value(i) for i in range(N_FLOAT)]
+    assert len(hips) == N_HIP
+    for i, m in enumerate(hips):
+        assert list(m.effort) == efforts(i)
+        assert m.header.frame_id == f"step{i}"
+        assert m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec == stamp_ns(i)
+
+
+def check_mcap(bag: Path) -> None:
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    files = list(bag.glob("*.mcap"))
+    assert [f.name for f in files] == ["bag_0.mcap"]
+    with files[0].open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        hips = []
+        n_float = 0
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            assert schema.encoding == "ros2msg" and channel.message_encoding == "cdr"
+            if channel.topic == HIP_TOPIC:
+                assert "MSG: builtin_interfaces/Time" in schema.data.decode()
+                hips.append((message, decoded))
+            elif channel.topic == FLOAT_TOPIC:
+                n_float += 1
+                assert message.publish_time == message.log_time  # no header
+    assert n_float == N_FLOAT and len(hips) == N_HIP
+    for i, (message, decoded) in enumerate(hips):
+        assert list(decoded.effort) == efforts(i)
+        assert message.publish_time == stamp_ns(i)  # the header stamp
+        assert message.log_time > 1_600_000_000 * 1_000_000_000  # wall (ROS) time of reception
+
+
+@pytest.mark.parametrize(("discovery", "compression"), [(False, "zstd"), (True, "lz4")])
+def test_records_every_message(tmp_path: Path, discovery: bool, compression: str) -> None:
+    bag, log = record(tmp_path, discovery, compression)
+    assert f"{FLOAT_TOPIC}: {N_FLOAT}, {HIP_TOPIC}: {N_HIP}" in log or f"{HIP_TOPIC}: {N_HIP}, {FLOAT_TOPIC}: {N_FLOAT}" in log, log
+    assert (bag / "metadata.yaml").is_file()
+    check_rosbags(bag)
+    check_mcap(bag)
+
+
+@pytest.mark.parametrize(
+    ("params", "expect"),
+    [((), "'output' is required"), (("output:=/tmp/never_made_by_the_test", "compression:=bz2"), "compression must be")],
+)
+def test_bad_parameters_are_one_line_and_exit_2(params, expect: str) -> None:
+    proc = start_recorder(*params)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 2, out
+    assert expect in out and "Traceback" not in out
+    assert len(out.strip().splitlines()) == 1, out
