@@ -3,7 +3,7 @@
 #   make setup      venv + pinned packages + CMake path fix + colcon build (idempotent, stamped)
 #   make test       setup, ruff, then pytest over tests/, src/*/test, huhr_*/test
 #   make lint       ruff only
-#   make demo       `huhr demo` inside the workspace environment
+#   make demo       `huhr run --scenario paper`: the whole stack as processes, recorded
 #   make lock       regenerate requirements/constraints.txt from the current venv
 #   make clean      remove build/ install/ log/ (keeps .venv)
 #   make distclean  clean + remove .venv
@@ -141,7 +141,8 @@ test: setup
 	  python -m pytest -o timeout=$(PYTEST_TIMEOUT) $(TEST_PATHS) $(PYTEST_ARGS)
 
 demo: setup
-	@cd $(ROOT) && bash tools/in_env.sh huhr demo
+	@cd $(ROOT) && rm -rf bags/runs/paper && HUHR_FRESH_DOMAIN=1 bash tools/in_env.sh huhr run --scenario paper --out bags/runs/paper
+	@echo "demo: results in bags/runs/paper (kpis.json, figures, logs/, bag/); 'huhr demo' runs the same in one process"
 
 # Regenerate the full lock: installs the top-level pins without the old lock, then freezes
 # the venv. For a lock free of leftovers use `make distclean lock`, then `make setup`.

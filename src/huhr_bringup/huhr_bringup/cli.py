@@ -83,8 +83,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"huhr run: {scenario.name} on the multi-process stack (bridge + 4 nodes over DDS, lockstep) -> {out}")
     table = run_stack(params, scenario, out, namespace=args.namespace, record=not args.no_record)
     _print_table(table)
-    print(f"  wrote {out / 'kpis.json'}, figures and logs/ in {out}")
-    return 0 if table["success"] else 1
+    print(f"  wrote {out / 'kpis.json'}, figures and logs/ in {out}" + (f", the bag in {out / 'bag'}" if (out / "bag").is_dir() else ""))
+    return 1 if args.strict and not table["success"] else 0
 
 
 def _print_table(table: dict) -> None:
@@ -121,6 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="bags/runs/run", help="output directory")
     r.add_argument("--namespace", default="/huhr")
     r.add_argument("--no-record", action="store_true", help="do not start the recorder")
+    r.add_argument("--strict", action="store_true", help="exit 1 when a KPI bound of the scenario is not met")
     r.set_defaults(func=_cmd_run)
     return parser
 

@@ -51,6 +51,8 @@ CONSUMERS = {  # subscriptions by the stack itself on each topic (the supervisor
     "imu": 3, "joint_states": 2, "wall_distance": 1, "gait_mode": 2, "cpg_state": 1, "hip_targets": 1,
     "hip_efforts": 2, "thrust": 1,
 }
+WATCHED = ("sim/ground_truth", "sim/leg_contacts", "gait_mode", "cpg_state", "joint_states", "hip_targets", "thrust")
+"""Topics the supervisor itself listens to (for the KPIs)."""
 START_TIMEOUT = 90.0
 
 
@@ -138,16 +140,15 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
             raise RunError("sim_bridge: did not come up (see logs/sim_bridge.log)")
         for name, module in NODES.items():
             procs[name] = NodeProcess(module, logs / f"{name}.log", namespace, {**common, "diagnostics_period": 0.2}, env)
-        extra = 1
-        if record and importlib.util.find_spec("huhr_bringup.recorder") is not None:
+        recording = record and importlib.util.find_spec("huhr_bringup.recorder") is not None
+        if recording:
             procs["recorder"] = NodeProcess("huhr_bringup.recorder", logs / "recorder.log", namespace,
                                             {"output": str(out / "bag"), "use_sim_time": True}, env)
-            extra = 2
+        expected = {t: CONSUMERS.get(t, 0) + (t in WATCHED) + int(recording) for t in set(CONSUMERS) | set(WATCHED)}
 
         def ready() -> bool:
             inputs = all(diags[n].count(f"publishers_{topic}") >= 1 for n, topics in INPUTS.items() for topic in topics)
-            subs = all(graph.node.count_subscribers(f"{namespace}/{topic}") >= n for topic, n in CONSUMERS.items())
-            return inputs and subs and (extra == 1 or graph.node.count_subscribers(f"{namespace}/hip_targets") >= 2)
+            return inputs and all(graph.node.count_subscribers(f"{namespace}/{t}") >= n for t, n in expected.items())
 
         if not graph.spin_until(lambda: ready() or _dead(procs), START_TIMEOUT):
             raise RunError("the stack did not connect within %.0f s (see logs/)" % START_TIMEOUT)
@@ -169,12 +170,14 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
                 graph.spin_until(lambda: abs(float(diags["cpg"].latest.get("desired_yaw", "nan")) - commands[0][1]) < 1e-9, 5.0)
                 commands.pop(0)
                 _call(graph, resume)
-            if time.monotonic() - last_print > 2.0:
+            tty = sys.stdout.isatty()
+            if time.monotonic() - last_print > (1.0 if tty else 10.0):
                 last_print = time.monotonic()
-                print(f"\r  sim {now:6.1f} / {scenario.duration:g} s  ({now / max(last_print - started, 1e-9):.1f}x)",
-                      end="", flush=True)
+                line = f"  sim {now:6.1f} / {scenario.duration:g} s  ({now / max(last_print - started, 1e-9):.1f}x real time)"
+                print(f"\r{line}" if tty else line, end="" if tty else "\n", flush=True)
         wall = time.monotonic() - started
-        print()
+        if sys.stdout.isatty():
+            print()
         graph.spin_for(1.0)
         rc = procs["sim_bridge"].proc.returncode
         if rc != 0:
