@@ -1,5 +1,6 @@
-"""`huhr run`: the supervisor starts the bridge and the four nodes as processes, runs a scenario
-to its end in lockstep, and writes kpis.json and the logs. Bad input never starts anything."""
+"""`huhr run`: the supervisor starts the bridge, the four nodes and the recorder as processes,
+runs a scenario to its end in lockstep, and writes kpis.json, the logs and a lossless bag. Bad
+input never starts anything."""
 
 from __future__ import annotations
 
@@ -30,7 +31,7 @@ def test_huhr_run_closes_the_loop_and_writes_kpis(tmp_path: Path) -> None:
     scenario = tmp_path / "run_smoke.yaml"
     scenario.write_text(SCENARIO)
     out = tmp_path / "run"
-    proc = _huhr("run", "--scenario", str(scenario), "--out", str(out), "--no-record", timeout=240)
+    proc = _huhr("run", "--scenario", str(scenario), "--out", str(out), timeout=240)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     kpis = json.loads((out / "kpis.json").read_text())
     assert kpis["success"] is True, kpis["failures"]
@@ -40,6 +41,14 @@ def test_huhr_run_closes_the_loop_and_writes_kpis(tmp_path: Path) -> None:
     for name in ("sim_bridge", "mode_switcher", "cpg", "hip_pd", "allocator"):
         assert (out / "logs" / f"{name}.log").is_file()
     assert (out / "fig14_yaw_pitch.png").is_file()
+    # the recording is lossless: every step of every stepped topic, 0 .. 16 s
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([out / "bag"]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    steps = round(16.0 / 0.02) + 1
+    for topic in ("imu", "joint_states", "wall_distance", "gait_mode", "cpg_state", "hip_targets", "hip_efforts", "thrust"):
+        assert counts[f"/huhr/{topic}"] == steps, (topic, counts)
 
 
 def test_huhr_run_refuses_a_bad_scenario_before_starting_anything(tmp_path: Path) -> None:
