@@ -40,7 +40,7 @@ from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, ThrusterCommand
 from huhr_ros import msgs, qos
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
-from huhr_ros.sync import Joined, StampJoin
+from huhr_ros.sync import Joined
 
 INPUTS = ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts")
 
@@ -55,11 +55,11 @@ class AllocatorNode(ControllerNode):
         self.pitches = self.scenario.pitches
         self.planner = ThrustPlanner(self.params)
         self.pub = self.advertise(ThrusterCommand, "thrust", qos.CONTROL)
-        self.subscribe(Imu, "imu", self._input("imu", msgs.imu_orientation), qos.CONTROL)
-        self.subscribe(JointState, "joint_states", self._input("joint_states", msgs.joint_reading), qos.CONTROL)
-        self.subscribe(GaitMode, "gait_mode", self._input("gait_mode", self._mode), qos.CONTROL)
-        self.subscribe(CpgState, "cpg_state", self._input("cpg_state", msgs.stance), qos.CONTROL)
-        self.subscribe(HipEfforts, "hip_efforts", self._input("hip_efforts", msgs.efforts), qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self.input("joint_states", msgs.joint_reading), qos.CONTROL)
+        self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
+        self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance), qos.CONTROL)
+        self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
         self.join = self.make_join("imu", INPUTS[1:])
         t = self.params.thrusters
         self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}")
@@ -69,24 +69,6 @@ class AllocatorNode(ControllerNode):
 
     def _mode(self, msg: GaitMode):
         return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
-
-    def _input(self, name: str, convert):
-        def callback(msg) -> None:
-            t = msgs.stamp_ns(msg.header.stamp)
-            value, reason = convert(msg)
-            if value is None:
-                self.diag.reject(name, reason)
-                self._compute(self.join.reject(name, t))
-            else:
-                self._compute(self.join.add(name, t, value))
-        return callback
-
-    def on_joined(self, join: StampJoin, joined: Joined) -> None:
-        self._compute([joined])
-
-    def _compute(self, steps: list[Joined]) -> None:
-        for joined in steps:
-            self.timed_step(lambda j=joined: self._step(j))
 
     def _step(self, joined: Joined) -> bool:
         v = joined.values

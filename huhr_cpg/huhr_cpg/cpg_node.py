@@ -42,7 +42,7 @@ from huhr_msgs.msg import CpgState, GaitMode, HipTargets
 from huhr_ros import msgs, qos
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
-from huhr_ros.sync import Joined, StampJoin
+from huhr_ros.sync import Joined
 
 
 class CpgNode(ControllerNode):
@@ -57,8 +57,8 @@ class CpgNode(ControllerNode):
         self.planner = GaitPlanner(self.params)
         self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
         self.pub_targets = self.advertise(HipTargets, "hip_targets", qos.CONTROL)
-        self.subscribe(Imu, "imu", self._on_imu, qos.CONTROL)
-        self.subscribe(GaitMode, "gait_mode", self._on_mode, qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
+        self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(Float64, "desired_yaw", self._on_desired_yaw, qos.OPERATOR)
         self.join = self.make_join("imu", ["gait_mode"], on_time_reset=self._on_time_reset)
         self.diag.extra["desired_yaw"] = self.desired_yaw
@@ -89,30 +89,8 @@ class CpgNode(ControllerNode):
         """Into (-pi, pi]; a value already there passes unchanged (bit for bit)."""
         return float(value) if -math.pi < value <= math.pi else float(wrap_to_pi(value))
 
-    def _on_imu(self, msg: Imu) -> None:
-        t = msgs.stamp_ns(msg.header.stamp)
-        q, reason = msgs.imu_orientation(msg)
-        if q is None:
-            self.diag.reject("imu", reason)
-            self._compute(self.join.reject("imu", t))
-        else:
-            self._compute(self.join.add("imu", t, q))
-
-    def _on_mode(self, msg: GaitMode) -> None:
-        t = msgs.stamp_ns(msg.header.stamp)
-        mode, reason = msgs.mode_output(msg, msgs.seconds(t), self.pitches)
-        if mode is None:
-            self.diag.reject("gait_mode", reason)
-            self._compute(self.join.reject("gait_mode", t))
-        else:
-            self._compute(self.join.add("gait_mode", t, mode))
-
-    def on_joined(self, join: StampJoin, joined: Joined) -> None:
-        self._compute([joined])
-
-    def _compute(self, steps: list[Joined]) -> None:
-        for joined in steps:
-            self.timed_step(lambda j=joined: self._step(j))
+    def _mode(self, msg: GaitMode):
+        return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
 
     def _step(self, joined: Joined) -> bool:
         t = msgs.seconds(joined.stamp_ns)

@@ -27,7 +27,7 @@ from huhr_core.pd import pd_torque
 from huhr_msgs.msg import HipEfforts, HipTargets
 from huhr_ros import msgs, qos
 from huhr_ros.node import ControllerNode, run
-from huhr_ros.sync import Joined, StampJoin
+from huhr_ros.sync import Joined
 
 
 class HipPdNode(ControllerNode):
@@ -36,36 +36,11 @@ class HipPdNode(ControllerNode):
     def start(self) -> None:
         self.setup_common(["joint_states", "hip_targets"])
         self.pub = self.advertise(HipEfforts, "hip_efforts", qos.CONTROL)
-        self.subscribe(JointState, "joint_states", self._on_joints, qos.CONTROL)
-        self.subscribe(HipTargets, "hip_targets", self._on_targets, qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self.input("joint_states", msgs.joint_reading), qos.CONTROL)
+        self.subscribe(HipTargets, "hip_targets", self.input("hip_targets", msgs.hip_targets), qos.CONTROL)
         self.join = self.make_join("joint_states", ["hip_targets"])
         m = self.params.hip_motor
         self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
-
-    def _on_joints(self, msg: JointState) -> None:
-        t = msgs.stamp_ns(msg.header.stamp)
-        reading, reason = msgs.joint_reading(msg)
-        if reading is None:
-            self.diag.reject("joint_states", reason)
-            self._compute(self.join.reject("joint_states", t))
-        else:
-            self._compute(self.join.add("joint_states", t, reading))
-
-    def _on_targets(self, msg: HipTargets) -> None:
-        t = msgs.stamp_ns(msg.header.stamp)
-        targets, reason = msgs.hip_targets(msg)
-        if targets is None:
-            self.diag.reject("hip_targets", reason)
-            self._compute(self.join.reject("hip_targets", t))
-        else:
-            self._compute(self.join.add("hip_targets", t, targets))
-
-    def on_joined(self, join: StampJoin, joined: Joined) -> None:
-        self._compute([joined])
-
-    def _compute(self, steps: list[Joined]) -> None:
-        for joined in steps:
-            self.timed_step(lambda j=joined: self._step(j))
 
     def _step(self, joined: Joined) -> bool:
         (q, dq), (qd, dqd) = joined.values["joint_states"], joined.values["hip_targets"]

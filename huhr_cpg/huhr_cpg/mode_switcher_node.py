@@ -32,7 +32,7 @@ from huhr_msgs.msg import GaitMode
 from huhr_ros import msgs, qos
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
-from huhr_ros.sync import Joined, StampJoin
+from huhr_ros.sync import Joined
 
 
 class ModeSwitcherNode(ControllerNode):
@@ -46,10 +46,10 @@ class ModeSwitcherNode(ControllerNode):
             self, "use_range", True, "use wall_distance for c1 when it has a publisher; else the pitch-rise fallback"))
         self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
         self.pub = self.advertise(GaitMode, "gait_mode", qos.CONTROL)
-        self.subscribe(Imu, "imu", self._on_imu, qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
         others, optional = [], {}
         if self.use_range:
-            self.sub_range = self.subscribe(Range, "wall_distance", self._on_range, qos.CONTROL)
+            self.sub_range = self.subscribe(Range, "wall_distance", self.input("wall_distance", msgs.range_distance), qos.CONTROL)
             others, optional = ["wall_distance"], {"wall_distance": lambda: self.sub_range.get_publisher_count() > 0}
         self.join = self.make_join("imu", others, optional=optional, on_time_reset=self._on_time_reset)
         self.get_logger().info(
@@ -64,31 +64,6 @@ class ModeSwitcherNode(ControllerNode):
     def _on_time_reset(self) -> None:
         self.get_logger().warning("sim time went back: the mode switcher starts again on the floor")
         self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
-
-    def _on_imu(self, msg: Imu) -> None:
-        t = msgs.stamp_ns(msg.header.stamp)
-        q, reason = msgs.imu_orientation(msg)
-        if q is None:
-            self.diag.reject("imu", reason)
-            self._compute(self.join.reject("imu", t))
-        else:
-            self._compute(self.join.add("imu", t, q))
-
-    def _on_range(self, msg: Range) -> None:
-        t = msgs.stamp_ns(msg.header.stamp)
-        d, reason = msgs.range_distance(msg)
-        if d is None:
-            self.diag.reject("wall_distance", reason)
-            self._compute(self.join.reject("wall_distance", t))
-        else:
-            self._compute(self.join.add("wall_distance", t, d))
-
-    def on_joined(self, join: StampJoin, joined: Joined) -> None:
-        self._compute([joined])
-
-    def _compute(self, steps: list[Joined]) -> None:
-        for joined in steps:
-            self.timed_step(lambda j=joined: self._step(j))
 
     def _step(self, joined: Joined) -> bool:
         t = msgs.seconds(joined.stamp_ns)

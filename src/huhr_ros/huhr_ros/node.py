@@ -19,6 +19,7 @@ from __future__ import annotations
 import re
 import sys
 import time
+from abc import ABCMeta, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
@@ -31,6 +32,7 @@ from rclpy.parameter import Parameter
 from huhr_core.errors import HuhrError
 from huhr_core.params import Params
 from huhr_ros.diagnostics import Diagnostics
+from huhr_ros.msgs import stamp_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
 from huhr_ros.sync import StampJoin
 
@@ -51,7 +53,7 @@ COMMON_PARAMETERS = """\
   use_sim_time (bool, default true)."""
 
 
-class ControllerNode(Node):
+class ControllerNode(Node, metaclass=ABCMeta):
     """Base of the four controller nodes. Subclasses set ``node_name`` and implement ``start``."""
 
     node_name: ClassVar[str] = "controller"
@@ -70,9 +72,13 @@ class ControllerNode(Node):
         assert self.robot is not None
         return self.robot.params
 
-    def start(self) -> None:  # pragma: no cover - abstract
+    @abstractmethod
+    def start(self) -> None:
         """Declare parameters, load files, create the interfaces. Raises HuhrError on bad config."""
-        raise NotImplementedError
+
+    @abstractmethod
+    def _step(self, joined: Any) -> bool:
+        """Compute and publish one step from its joined inputs; True when it published."""
 
     # --- helpers for start() ---
 
@@ -124,8 +130,28 @@ class ControllerNode(Node):
                     self.on_joined(join, joined)
 
     def on_joined(self, join: StampJoin, joined: Any) -> None:
-        """A step resolved by the timer (the subclass computes it as from a callback)."""
-        raise NotImplementedError
+        """A step resolved by the timer: computed as from a callback."""
+        self._compute([joined])
+
+    def input(self, name: str, convert: Callable[[Any], tuple[Any, str]]) -> Callable[[Any], None]:
+        """Subscription callback for input ``name`` of ``self.join``: checks the message with
+        ``convert`` (value, reason), counts a rejection on /diagnostics, and computes every step
+        the message completes."""
+
+        def callback(msg: Any) -> None:
+            t = stamp_ns(msg.header.stamp)
+            value, reason = convert(msg)
+            if value is None:
+                self.diag.reject(name, reason)
+                self._compute(self.join.reject(name, t))
+            else:
+                self._compute(self.join.add(name, t, value))
+
+        return callback
+
+    def _compute(self, steps: list[Any]) -> None:
+        for joined in steps:
+            self.timed_step(lambda j=joined: self._step(j))
 
     def timed_step(self, fn: Callable[[], bool]) -> None:
         """Run one step callback; a step that published counts, with its duration, in diagnostics."""
