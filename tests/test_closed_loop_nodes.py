@@ -132,7 +132,9 @@ def test_the_run_finishes_in_bounded_time(run) -> None:
 
 
 def test_every_step_is_computed_from_exactly_stamped_inputs(run) -> None:
-    steps = round(DURATION / 0.02)
+    from huhr_core.params import load_params
+
+    steps = round(DURATION / load_params().control.period)
     bridge = run["diag"]["sim_bridge"]
     assert int(bridge["steps"]) == steps
     assert int(bridge["lockstep_timeouts"]) == 0, (run["bridge_log"], run["diag"], run["logs"])

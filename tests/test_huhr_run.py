@@ -46,7 +46,9 @@ def test_huhr_run_closes_the_loop_and_writes_kpis(tmp_path: Path) -> None:
 
     with AnyReader([out / "bag"]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-    steps = round(16.0 / 0.02) + 1
+    from huhr_core.params import load_params
+
+    steps = round(16.0 / load_params().control.period) + 1
     for topic in ("imu", "joint_states", "wall_distance", "gait_mode", "cpg_state", "hip_targets", "hip_efforts", "thrust"):
         assert counts[f"/huhr/{topic}"] == steps, (topic, counts)
 
