@@ -302,26 +302,22 @@ class SimBridge(Node):
         self.get_logger().warning(f"rejected {topic} command: {reason}", throttle_duration_sec=1.0)
 
     def _on_efforts(self, msg: HipEfforts) -> None:
-        checked = convert.efforts_from_msg(msg)
-        if not checked.ok:
-            self._reject("hip_efforts", checked.reason)
-        elif not self.lockstep:
-            self._held_efforts = checked.value
-        elif convert.stamp_to_ns(msg.header.stamp) == self.t_ns:
-            self._pending_efforts = checked.value
-        else:
-            self.counters.stale["hip_efforts"] += 1
+        self._on_command("hip_efforts", "efforts", convert.efforts_from_msg(msg), msg.header.stamp)
 
     def _on_thrust(self, msg: ThrusterCommand) -> None:
-        checked = convert.thrust_from_msg(msg)
+        self._on_command("thrust", "thrust", convert.thrust_from_msg(msg), msg.header.stamp)
+
+    def _on_command(self, topic: str, slot: str, checked: convert.Checked, stamp: Any) -> None:
+        """A command for the legs or the thrusters: rejected if malformed; in realtime held; in
+        lockstep taken for this step if stamped t_k, else counted as stale."""
         if not checked.ok:
-            self._reject("thrust", checked.reason)
+            self._reject(topic, checked.reason)
         elif not self.lockstep:
-            self._held_thrust = checked.value
-        elif convert.stamp_to_ns(msg.header.stamp) == self.t_ns:
-            self._pending_thrust = checked.value
+            setattr(self, f"_held_{slot}", checked.value)
+        elif convert.stamp_to_ns(stamp) == self.t_ns:
+            setattr(self, f"_pending_{slot}", checked.value)
         else:
-            self.counters.stale["thrust"] += 1
+            self.counters.stale[topic] += 1
 
     def _on_disturbance(self, msg: WrenchStamped) -> None:
         from huhr_sim_bridge.sim import CommandError
