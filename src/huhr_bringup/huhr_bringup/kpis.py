@@ -38,10 +38,6 @@ FALL_DISTANCE = 0.5
 LOWER_IS_BETTER = {"yaw_error_final_rad", "transition_duration_s", "max_stance_slip_ratio", "yaw_step_error_rad", "yaw_converge_s"}
 
 
-def contact_legs(run: Any) -> int:
-    return int(np.asarray(run.in_contact).shape[1])
-
-
 def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
     idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
     return list(zip(idx[0::2], idx[1::2]))
@@ -95,10 +91,9 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
         k["climb_height_m"] = 0.0
 
     travel = np.linalg.norm(np.diff(np.asarray(run.position, dtype=float), axis=0), axis=1)
-    rolled_step = np.repeat(travel[:, None], contact_legs(run), axis=1)
     contact = np.asarray(run.in_contact, dtype=bool)[1:] & np.asarray(run.stance, dtype=bool)[1:]
     slip = (np.asarray(run.slip)[1:] * contact).sum(axis=0) * dt
-    rolled = (rolled_step * contact).sum(axis=0)
+    rolled = (travel[:, None] * contact).sum(axis=0)  # body travel while each leg is in stance contact
     ratio = np.where(rolled > 1e-6, slip / np.maximum(rolled, 1e-9), 0.0)
     k["max_stance_slip_ratio"] = float(ratio.max())
     k["stance_slip_ratio_per_leg"] = [float(r) for r in ratio]
