@@ -53,6 +53,9 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     print(f"{s.source}: OK  ({s.name}, {s.duration:g} s, psi_0 = {s.start_yaw:g}, psi_d = {s.desired_yaw:g} rad)")
     for k, plane in enumerate(s.planes):
         print(f"  plane {k}: pitch {math.degrees(plane.pitch):5.1f} deg from x = {plane.start:5.2f} m, mu = {plane.mu:g}")
+    for f in s.faults:
+        what = f"{f.target} silent for {f.duration:g} s" if f.kind == "drop" else f"SIGKILL to {f.target}"
+        print(f"  fault at t = {f.at:g} s: {what}")
     return 0
 
 

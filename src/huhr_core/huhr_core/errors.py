@@ -37,3 +37,9 @@ def yaml_problem(exc: Exception) -> str:
     mark = getattr(exc, "problem_mark", None)
     where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
     return f"is not valid YAML: {problem}{where}"
+
+
+class ResumeError(FileRuleError):
+    """A CPG resume file (huhr_core.resume) breaks a rule."""
+
+    what = "resume key"

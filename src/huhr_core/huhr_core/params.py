@@ -156,6 +156,16 @@ class Switching:
 
 
 @dataclass(frozen=True)
+class Safety:
+    watchdog_timeout: float = spec("s", "sim time without imu or joint_states (or another input) before a controller node "
+                                   "goes to its safe state", gt=0, le=10)
+    command_timeout: float = spec("s", "sim time without hip_efforts or thrust before the driver (sim bridge) holds the legs "
+                                  "and the thrust", gt=0, le=10)
+    thrust_hold: float = spec("s", "after command_timeout, the driver holds the last thrust this long", ge=0, le=600)
+    thrust_ramp: float = spec("s", "then ramps the thrust linearly to zero over this long", ge=0, le=600)
+
+
+@dataclass(frozen=True)
 class Params:
     """All robot parameters, one frozen dataclass per section of the file."""
 
@@ -171,6 +181,7 @@ class Params:
     control: Control
     allocation: Allocation
     switching: Switching
+    safety: Safety
     source: str = "<memory>"
 
     @property

@@ -13,6 +13,11 @@ coefficient ``mu``. It also gives:
     seed:         sensor-noise seed
     duration:     sim seconds
     expect:       {kpi: bound}  what a successful run must achieve (huhr_bringup.kpis)
+    faults:       [{drop, at, duration} | {kill, at}]  fault injection (issue 6):
+                  ``drop: imu`` (or joint_states, wall_distance): the sim bridge publishes none of
+                  that sensor for ``duration`` sim seconds from ``at``; ``kill: allocator`` (or
+                  mode_switcher, cpg, hip_pd, recorder): ``huhr run`` sends that process SIGKILL
+                  once sim time reaches ``at`` (and its supervisor restarts it)
 """
 
 from __future__ import annotations
@@ -38,6 +43,27 @@ class Plane:
     mu: float
 
 
+DROPPABLE = ("imu", "joint_states", "wall_distance")
+"""Sensor topics a scenario may silence (``faults: - {drop: ...}``)."""
+KILLABLE = ("mode_switcher", "cpg", "hip_pd", "allocator", "recorder")
+"""Processes of ``huhr run`` a scenario may kill (``faults: - {kill: ...}``)."""
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One injected fault: ``kind`` "drop" (a sensor topic is silent over [at, at + duration)) or
+    "kill" (SIGKILL to a process at ``at``); ``target`` the topic or process name."""
+
+    kind: str
+    target: str
+    at: float
+    duration: float = 0.0
+
+    def covers(self, t: float) -> bool:
+        """A drop in force at sim time t."""
+        return self.kind == "drop" and self.at <= t < self.at + self.duration
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A validated scenario: planes in order along world +x, start and desired yaw, duration."""
@@ -53,6 +79,15 @@ class Scenario:
     current: tuple[float, float, float] = (0.0, 0.0, 0.0)
     seed: int = 0
     expect: tuple[tuple[str, float], ...] = ()
+    faults: tuple[Fault, ...] = ()
+
+    def dropped(self, topic: str, t: float) -> bool:
+        """True while a ``drop`` fault silences sensor ``topic`` at sim time t."""
+        return any(f.target == topic and f.covers(t) for f in self.faults)
+
+    def kills(self) -> tuple[Fault, ...]:
+        """The ``kill`` faults, in time order."""
+        return tuple(sorted((f for f in self.faults if f.kind == "kill"), key=lambda f: f.at))
 
     def desired_yaw_at(self, t: float) -> float:
         """psi_d in force at sim time t: the last operator command at or before t."""
@@ -169,6 +204,7 @@ def load_scenario(name_or_file: str) -> Scenario:
     expect_doc = doc.get("expect", {}) or {}
     if not isinstance(expect_doc, dict):
         raise ScenarioError(source, "expect", "must be a mapping {kpi: bound}")
+    faults = _faults(source, doc.get("faults", []))
     return Scenario(
         name=str(doc.get("name", path.stem)),
         planes=tuple(planes),
@@ -181,7 +217,37 @@ def load_scenario(name_or_file: str) -> Scenario:
         current=tuple(_number(source, f"current[{i}]", v) for i, v in enumerate(current)),
         seed=seed,
         expect=tuple((str(k), _number(source, f"expect.{k}", v)) for k, v in expect_doc.items()),
+        faults=faults,
     )
 
 
-TOP_KEYS = {"name", "planes", "start", "desired_yaw", "yaw_commands", "current", "seed", "duration", "expect"}
+def _faults(source: str, doc: Any) -> tuple[Fault, ...]:
+    if doc is None:
+        return ()
+    if not isinstance(doc, list):
+        raise ScenarioError(source, "faults", "must be a list of {drop, at, duration} or {kill, at}")
+    out = []
+    for i, entry in enumerate(doc):
+        key = f"faults[{i}]"
+        if isinstance(entry, dict) and set(entry) == {"drop", "at", "duration"}:
+            kind, allowed = "drop", DROPPABLE
+        elif isinstance(entry, dict) and set(entry) == {"kill", "at"}:
+            kind, allowed = "kill", KILLABLE
+        else:
+            raise ScenarioError(source, key, "must be a mapping {drop: TOPIC, at: S, duration: S} or {kill: PROCESS, at: S}")
+        target = entry[kind]
+        if target not in allowed:
+            raise ScenarioError(source, f"{key}.{kind}", f"must be one of {', '.join(allowed)}, got {target!r}")
+        at = _number(source, f"{key}.at", entry["at"])
+        if at < 0:
+            raise ScenarioError(source, f"{key}.at", f"must be >= 0 s, got {at:g}")
+        duration = 0.0
+        if kind == "drop":
+            duration = _number(source, f"{key}.duration", entry["duration"])
+            if duration <= 0:
+                raise ScenarioError(source, f"{key}.duration", f"must be > 0 s, got {duration:g}")
+        out.append(Fault(kind, str(target), at, duration))
+    return tuple(out)
+
+
+TOP_KEYS = {"name", "planes", "start", "desired_yaw", "yaw_commands", "current", "seed", "duration", "expect", "faults"}

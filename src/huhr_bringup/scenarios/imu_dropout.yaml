@@ -1,0 +1,13 @@
+# Issue 6's watchdog test: climbing the paper's vertical wall (0.55 m ahead, as the golden
+# "climb" bag), the IMU goes silent for 2 s mid-climb. The controllers freeze the gait and hold
+# the adhesion thrust (safety.watchdog_timeout); the robot must stay on the wall, then climb on.
+name: imu_dropout
+planes:
+  - {pitch_deg: 0.0, mu: 0.6}
+  - {pitch_deg: 90.0, distance: 0.55, mu: 0.6}
+start: {x: 0.0, y: 0.0, yaw: 0.0}
+desired_yaw: 0.0
+seed: 0
+duration: 22.0
+faults:
+  - {drop: imu, at: 12.0, duration: 2.0}

@@ -1,0 +1,106 @@
+"""Scenario faults (issue 6) and the CPG resume file (huhr_core.resume)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from huhr_core import resume
+from huhr_core.errors import ResumeError, ScenarioError
+from huhr_core.params import load_params
+from huhr_core.planner import GaitPlanner
+from huhr_core.scenario import load_scenario
+
+BASE = {"planes": [{"pitch_deg": 0.0, "mu": 0.6}], "duration": 10.0}
+
+
+def _scenario(tmp_path: Path, faults: object) -> Path:
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump({**BASE, "faults": faults}))
+    return f
+
+
+def test_shipped_fault_scenarios_load() -> None:
+    s = load_scenario("imu_dropout")
+    assert s.dropped("imu", 12.0) and s.dropped("imu", 13.99) and not s.dropped("imu", 14.0) and not s.dropped("joint_states", 13.0)
+    kills = load_scenario("node_crashes").kills()
+    assert [f.target for f in kills] == ["allocator", "cpg", "recorder"] and [f.at for f in kills] == sorted(f.at for f in kills)
+
+
+@pytest.mark.parametrize(("faults", "key", "words"), [
+    ({"drop": "imu"}, "faults", "must be a list"),
+    ([{"drop": "imu", "at": 1.0}], "faults[0]", "{drop: TOPIC, at: S, duration: S}"),
+    ([{"drop": "gps", "at": 1.0, "duration": 1.0}], "faults[0].drop", "must be one of imu, joint_states, wall_distance"),
+    ([{"kill": "sim_bridge", "at": 1.0}], "faults[0].kill", "must be one of"),
+    ([{"kill": "cpg", "at": -1.0}], "faults[0].at", "must be >= 0"),
+    ([{"drop": "imu", "at": 1.0, "duration": 0.0}], "faults[0].duration", "must be > 0"),
+    ([{"kill": "cpg", "at": "soon"}], "faults[0].at", "must be a finite number"),
+])
+def test_bad_faults_name_the_key(tmp_path: Path, faults: object, key: str, words: str) -> None:
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(str(_scenario(tmp_path, faults)))
+    assert err.value.key == key and words in err.value.rule
+
+
+def _planner_after(steps: int) -> GaitPlanner:
+    p = load_params()
+    planner = GaitPlanner(p)
+    for k in range(steps):
+        planner.update(0.02 * k, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
+    return planner
+
+
+def test_resume_repeats_the_saved_targets_and_goes_on_like_the_original(tmp_path: Path) -> None:
+    original = _planner_after(120)
+    out = original.update(2.4, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
+    values = {k: getattr(out, k) for k in resume.FLOAT_KEYS} | {"stance": out.stance, "cycle": out.cycle}
+    path = tmp_path / "resume.yaml"
+    resume.write(path, 2_400_000_000, 0.25, values)
+    saved = resume.load(path)
+    assert saved.stamp_ns == 2_400_000_000 and saved.desired_yaw == 0.25
+
+    fresh = GaitPlanner(load_params())
+    held = resume.apply(saved, fresh)
+    np.testing.assert_array_equal(held.position, out.position)  # no jump at the restart
+    assert not np.any(held.velocity)
+    np.testing.assert_array_equal(fresh.network.state, original.network.state)
+    np.testing.assert_array_equal(fresh.network.cycles, original.network.cycles)
+    # one step on, the oscillators are where the original's are (the heading filter starts over)
+    a = original.update(2.42, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
+    b = fresh.update(2.42, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
+    np.testing.assert_allclose(b.u, a.u, atol=1e-12)
+    np.testing.assert_allclose(b.v, a.v, atol=1e-12)
+    stance = a.stance & b.stance
+    np.testing.assert_allclose(b.position[stance], a.position[stance], atol=1e-9)  # stance legs: held support angles
+
+
+@pytest.mark.parametrize(("edit", "key"), [
+    (lambda d: d.pop("u"), "u"),
+    (lambda d: d.__setitem__("v", [0.0] * 5), "v"),
+    (lambda d: d.__setitem__("position", [float("nan")] * 6), "position"),
+    (lambda d: d.__setitem__("stance", [1] * 6), "stance"),
+    (lambda d: d.__setitem__("cycle", [-1] * 6), "cycle"),
+    (lambda d: d.__setitem__("stamp_ns", 1.5), "stamp_ns"),
+    (lambda d: d.__setitem__("desired_yaw", "north"), "desired_yaw"),
+])
+def test_bad_resume_files_name_the_key(tmp_path: Path, edit, key: str) -> None:
+    out = _planner_after(3).update(0.06, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0)
+    path = tmp_path / "r.yaml"
+    resume.write(path, 60_000_000, 0.0, {k: getattr(out, k) for k in resume.FLOAT_KEYS} | {"stance": out.stance, "cycle": out.cycle})
+    doc = yaml.safe_load(path.read_text())
+    edit(doc)
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(ResumeError) as err:
+        resume.load(path)
+    assert err.value.key == key and str(path) in str(err.value)
+
+
+def test_missing_and_broken_resume_files(tmp_path: Path) -> None:
+    with pytest.raises(ResumeError, match="no such file"):
+        resume.load(tmp_path / "none.yaml")
+    (tmp_path / "b.yaml").write_text("u: [1, 2\n")
+    with pytest.raises(ResumeError, match="not valid YAML"):
+        resume.load(tmp_path / "b.yaml")
