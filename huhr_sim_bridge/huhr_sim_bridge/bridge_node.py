@@ -17,11 +17,24 @@ counted in integer nanoseconds so stamps are exact):
 2. publish ``/clock`` = t_k, then the sensors and the evaluation topics, all stamped t_k;
 3. lockstep: spin until a valid HipEfforts AND a valid ThrusterCommand stamped exactly t_k have
    arrived, or ``lockstep_timeout`` wall seconds pass; on a timeout, report on ``/diagnostics``
-   (WARN), hold the last command for what did not come, and step anyway.
+   (WARN), apply the command-silence rule (:mod:`huhr_sim_bridge.hold`: the last command, then,
+   after ``safety.command_timeout`` of sim time, the legs held in place and the thrust held, then
+   ramped down; ERROR on /diagnostics while it lasts) for what did not come, and step anyway.
    realtime: spin until the next wall tick (period / real_time_factor) and step with the latest
    valid commands.
 
 Parameters, topics and services are listed in the README section of the bridge.
+``pause_at`` (sim s, may be set while running; negative: none) pauses the bridge by itself at
+the last step before that time, exactly, as the ``pause`` service would (``resume`` goes on):
+``huhr run`` uses it to send an operator command so that it is in force from the first step at
+or after its time. ``lockstep_timeout`` and ``min_step_wall`` may be set while running: while ``huhr run``
+restarts a crashed node it sets both to 0.2 s, so that sim time goes on at a steady 0.1x real
+time under the command-silence rule and the other nodes' safe outputs.
+
+Fault injection: a scenario's ``faults: - {drop: imu, at: S, duration: S}`` silences that sensor
+topic (imu, joint_states or wall_distance) over [at, at + duration) of sim time. In lockstep the
+bridge then waits at most ``fault_lockstep_timeout`` for a step's commands: until the
+controllers' watchdogs trip (``safety.watchdog_timeout``) none can come, and sim time must go on.
 
 Latency. For each step the bridge notes the wall time (``time.monotonic_ns``) just before it
 publishes ``imu`` (then ``joint_states``), and the time its callback receives the first valid
@@ -59,6 +72,7 @@ from std_srvs.srv import Trigger
 from huhr_core.errors import HuhrError, ParameterError
 from huhr_msgs.msg import HipEfforts, LegContacts, ThrusterCommand
 from huhr_sim_bridge import convert
+from huhr_sim_bridge.hold import CommandHold
 
 NODE_NAME = "sim_bridge"
 DEFAULT_NAMESPACE = "/huhr"
@@ -95,6 +109,8 @@ class BridgeConfig:
     publish_clock: bool
     diagnostics_period: float
     latency_log: str = ""
+    fault_lockstep_timeout: float = 0.2
+    min_step_wall: float = 0.0
 
 
 def _float_range(lo: float, hi: float) -> list[FloatingPointRange]:
@@ -108,7 +124,7 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
     def d(ptype: int, text: str, **kw: Any) -> ParameterDescriptor:
         return ParameterDescriptor(type=ptype, description=text, read_only=True, **kw)
 
-    return {
+    table = {
         "params_file": (
             str(default_params_file()),
             d(ParameterType.PARAMETER_STRING, "robot parameter file (ROS 2 params-file format) the MuJoCo model is built from"),
@@ -138,9 +154,27 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
         ),
         "lockstep_timeout": (
             1.0,
-            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds to wait for the commands of a step before stepping without them",
-              floating_point_range=_float_range(0.001, 600.0)),
+            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds to wait for the commands of a step before stepping without them "
+              "(may be set while running)", floating_point_range=_float_range(0.001, 600.0)),
             "must be a float in s (write 1.0, not 1)", "must lie in [0.001, 600] s",
+        ),
+        "fault_lockstep_timeout": (
+            0.2,
+            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds to wait for a step's commands while a scenario fault "
+              "silences a sensor", floating_point_range=_float_range(0.001, 600.0)),
+            "must be a float in s (write 0.2, not 1)", "must lie in [0.001, 600] s",
+        ),
+        "min_step_wall": (
+            0.0,
+            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds each step takes at least, even when its commands are in; "
+              "0: none (may be set while running)", floating_point_range=_float_range(0.0, 600.0)),
+            "must be a float in s (write 0.2, not 1)", "must lie in [0, 600] s",
+        ),
+        "pause_at": (
+            -1.0,
+            d(ParameterType.PARAMETER_DOUBLE, "sim seconds: pause by itself at the last step before this time (as the pause "
+              "service; resume goes on); negative: none (may be set while running)", floating_point_range=_float_range(-1.0, 1.0e9)),
+            "must be a float in s (write 10.0, not 10)", "must lie in [-1, 1e9] s",
         ),
         "duration": (
             0.0,
@@ -177,6 +211,10 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
             "must be true or false", "",
         ),
     }
+    table["lockstep_timeout"][1].read_only = False
+    table["min_step_wall"][1].read_only = False
+    table["pause_at"][1].read_only = False
+    return table
 
 
 def declare_and_read(node: Node) -> BridgeConfig:
@@ -212,6 +250,8 @@ def declare_and_read(node: Node) -> BridgeConfig:
         publish_clock=bool(values["publish_clock"]),
         diagnostics_period=float(values["diagnostics_period"]),
         latency_log=str(values["latency_log"]),
+        fault_lockstep_timeout=float(values["fault_lockstep_timeout"]),
+        min_step_wall=float(values["min_step_wall"]),
     )
 
 
@@ -230,6 +270,8 @@ class _Counters:
         self.rejected = {"hip_efforts": 0, "thrust": 0, "disturbance": 0}
         self.stale = {"hip_efforts": 0, "thrust": 0}
         self.lockstep_timeouts = 0
+        self.legs_held_steps = 0
+        self.thrust_held_steps = 0
         self.realtime_overruns = 0
         self.steps = 0
         self.resets = 0
@@ -250,6 +292,7 @@ class SimBridge(Node):
         self.sim: Any = None
         self.counters = _Counters()
         self._paused = False
+        self._pause_at_ns: int | None = None
         self._k = 0
         self._period_ns = 0
         self._need_publish = True
@@ -285,6 +328,9 @@ class SimBridge(Node):
         params = load_params(cfg.params_file)
         scenario = load_scenario(cfg.scenario)
         self.sim = HuhrSim.from_scenario(params, scenario, seed=cfg.seed, current=cfg.current)
+        self.scenario = scenario
+        self.hold = CommandHold(params)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         try:
             self._period_ns = convert.period_ns(self.sim.control_period)
         except ValueError as exc:
@@ -310,6 +356,28 @@ class SimBridge(Node):
             + (f", real-time factor {cfg.real_time_factor:g}" if cfg.mode == "realtime" else f", timeout {cfg.lockstep_timeout:g} s")
             + (f", duration {cfg.duration:g} s" if cfg.duration > 0 else "")
         )
+
+    def _on_set_parameters(self, params: list[Any]) -> Any:
+        """Only lockstep_timeout and min_step_wall may change while running (the others are read-only)."""
+        from dataclasses import replace
+
+        from rcl_interfaces.msg import SetParametersResult
+
+        changes = {}
+        for p in params:
+            if p.name == "pause_at":
+                if isinstance(p.value, bool) or not isinstance(p.value, float) or not -1.0 <= p.value <= 1.0e9:
+                    return SetParametersResult(successful=False, reason=f"pause_at must be a float in [-1, 1e9] s, got {p.value!r}")
+                self._pause_at_ns = round(p.value * 1e9) if p.value >= 0 else None
+            if p.name in ("lockstep_timeout", "min_step_wall"):
+                value, lo = p.value, (0.001 if p.name == "lockstep_timeout" else 0.0)
+                if isinstance(value, bool) or not isinstance(value, float) or not lo <= value <= 600.0:
+                    return SetParametersResult(successful=False, reason=f"{p.name} must be a float in [{lo:g}, 600] s, got {value!r}")
+                changes[p.name] = value
+        if changes:
+            self.cfg = replace(self.cfg, **changes)
+            self._restart_wait = True
+        return SetParametersResult(successful=True)
 
     @property
     def lockstep(self) -> bool:
@@ -342,8 +410,10 @@ class SimBridge(Node):
         self._note_receipt(topic, stamp)
         if not self.lockstep:
             setattr(self, f"_held_{slot}", checked.value)
+            self.hold.received(slot, self.t_ns)
         elif convert.stamp_to_ns(stamp) == self.t_ns:
             setattr(self, f"_pending_{slot}", checked.value)
+            self.hold.received(slot, self.t_ns)
         else:
             self.counters.stale[topic] += 1
 
@@ -381,6 +451,7 @@ class SimBridge(Node):
         self._held_efforts = np.zeros(convert.N_LEGS)
         self._held_thrust = np.zeros(convert.N_THRUSTERS)
         self._applied_efforts = np.zeros(convert.N_LEGS)
+        self.hold.reset()
         self.counters.resets += 1
         self._need_publish = True
         response.success = True
@@ -409,11 +480,16 @@ class SimBridge(Node):
         sim = self.sim
         if self._pub_clock is not None:
             self._pub_clock.publish(convert.clock_msg(stamp))
+        t = self.t_ns / 1e9
+        faults = self.scenario.faults
         imu = convert.imu_msg(sim.imu(), stamp)
         self._note_publish()
-        self._pub_imu.publish(imu)
-        self._pub_joints.publish(convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts))
-        self._pub_range.publish(convert.range_msg(sim.wall_distance(), stamp))
+        if not (faults and self.scenario.dropped("imu", t)):
+            self._pub_imu.publish(imu)
+        if not (faults and self.scenario.dropped("joint_states", t)):
+            self._pub_joints.publish(convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts))
+        if not (faults and self.scenario.dropped("wall_distance", t)):
+            self._pub_range.publish(convert.range_msg(sim.wall_distance(), stamp))
         # evaluation only, noise-free (no draw from the noise generator): built only when someone listens
         if self._pub_truth.get_subscription_count():
             self._pub_truth.publish(convert.odometry_msg(sim.ground_truth(), stamp))
@@ -448,6 +524,14 @@ class SimBridge(Node):
         thrust = self._pending_thrust if self._pending_thrust is not None else self._held_thrust
         self._held_efforts, self._held_thrust = efforts, thrust
         self._pending_efforts = self._pending_thrust = None
+        hold, t_ns = self.hold, self.t_ns
+        if hold.holding_legs(t_ns):  # the command-silence rule (huhr_sim_bridge.hold)
+            joints = self.sim.joints()
+            efforts = hold.efforts(t_ns, efforts, joints.position, joints.velocity)
+            self.counters.legs_held_steps += 1
+        if hold.silence_ns("thrust", t_ns) > hold.timeout_ns:
+            thrust = hold.thrust(t_ns, thrust)
+            self.counters.thrust_held_steps += 1
         t0 = time.perf_counter()
         self._applied_efforts = np.asarray(self.sim.apply_efforts(efforts), dtype=float)
         self.sim.apply_thrust(thrust)
@@ -464,11 +548,18 @@ class SimBridge(Node):
         missing = [name for name, v in (("hip_efforts", self._pending_efforts), ("thrust", self._pending_thrust)) if v is None]
         self.counters.lockstep_timeouts += 1
         self.counters.last_timeout = (
-            f"no {' and no '.join(missing)} stamped t = {self.t_ns / 1e9:.9g} s within {self.cfg.lockstep_timeout:g} s;"
+            f"no {' and no '.join(missing)} stamped t = {self.t_ns / 1e9:.9g} s within {self._lockstep_wait():g} s;"
             " holding the last command"
         )
         self.get_logger().warning(f"lockstep timeout: {self.counters.last_timeout}", throttle_duration_sec=1.0)
         self._publish_diagnostics(force=True)
+
+    def _lockstep_wait(self) -> float:
+        """lockstep_timeout, or fault_lockstep_timeout while a scenario fault silences a sensor."""
+        cfg, t = self.cfg, self.t_ns / 1e9
+        if self.scenario.faults and any(f.covers(t) for f in self.scenario.faults):
+            return min(cfg.lockstep_timeout, cfg.fault_lockstep_timeout)
+        return cfg.lockstep_timeout
 
     def _done(self) -> bool:
         return self.cfg.duration > 0 and self.t_ns >= round(self.cfg.duration * 1e9)
@@ -496,7 +587,14 @@ class SimBridge(Node):
         bad = c.total_bad()
         level = DiagnosticStatus.WARN if bad > self._diag_bad_seen else DiagnosticStatus.OK
         self._diag_bad_seen = bad
-        if level == DiagnosticStatus.OK:
+        legs_held, thrust_scale = self.hold.holding_legs(self.t_ns), self.hold.thrust_scale(self.t_ns)
+        thrust_held = self.hold.silence_ns("thrust", self.t_ns) > self.hold.timeout_ns
+        if legs_held or thrust_held:
+            level = DiagnosticStatus.ERROR
+            message = "commands silent: " + ", ".join(
+                ([f"legs held for {self.hold.silence_ns('efforts', self.t_ns) / 1e9:.3g} s"] if legs_held else [])
+                + ([f"thrust held at {thrust_scale:.3g} of the last command"] if thrust_held else []))
+        elif level == DiagnosticStatus.OK:
             message = "paused" if self._paused else "running"
         else:
             message = "; ".join(m for m in (c.last_timeout and f"lockstep timeout: {c.last_timeout}",
@@ -515,6 +613,12 @@ class SimBridge(Node):
             "stale_hip_efforts": c.stale["hip_efforts"],
             "stale_thrust": c.stale["thrust"],
             "realtime_overruns": c.realtime_overruns,
+            "legs_held": legs_held,
+            "legs_held_steps": c.legs_held_steps,
+            "thrust_held": thrust_held,
+            "thrust_scale": thrust_scale,
+            "thrust_held_steps": c.thrust_held_steps,
+            "lockstep_timeout": self.cfg.lockstep_timeout,
             "last_rejection": c.last_rejection,
             "last_timeout": c.last_timeout,
         }
@@ -565,7 +669,7 @@ class SimBridge(Node):
             self._wait_for_controller(executor)
         self._pending_efforts = self._pending_thrust = None  # anything before the start is stale
         tick = self._period_ns / 1e9 / cfg.real_time_factor
-        deadline = 0.0
+        deadline = earliest = 0.0
         while rclpy.ok(context=self.context):
             if self._need_publish:  # step 0, or after a reset
                 self._publish_sensors()
@@ -573,16 +677,22 @@ class SimBridge(Node):
                 self._restart_wait = True
             if self._done():
                 break
+            if self._pause_at_ns is not None and self.t_ns + self._period_ns >= self._pause_at_ns:
+                self._paused, self._pause_at_ns = True, None  # the last step before pause_at: hold it
             if self._paused:
                 self._publish_diagnostics()
                 executor.spin_once(timeout_sec=0.05)
                 continue
             now = time.monotonic()
             if self._restart_wait:
-                deadline = now + (cfg.lockstep_timeout if self.lockstep else tick)
+                deadline = now + (self._lockstep_wait() if self.lockstep else tick)
+                earliest = now + self.cfg.min_step_wall
                 self._restart_wait = False
             if self.lockstep:
                 if self._pending_efforts is not None and self._pending_thrust is not None:
+                    if now < earliest:  # min_step_wall: a paced step
+                        executor.spin_once(timeout_sec=earliest - now)
+                        continue
                     self._step_and_publish()
                     self._restart_wait = True
                 elif now >= deadline:
