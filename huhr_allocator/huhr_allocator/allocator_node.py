@@ -15,9 +15,15 @@ converted from the paper's body frame to base_link (huhr_core.frames.wrench_to_r
 The attitude (pitch, and the roll in the reference plane) is that of the CPG node: the plane
 being left in a transition is not in GaitMode, so this node reads the scenario's planes too.
 
+Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): when any input is silent (a sensor
+dropped out, a node upstream died) each step, also from a /clock tick, publishes the last thrust
+command again: the adhesion that keeps the stance legs pressed to their wall (the cpg node
+freezes the gait meanwhile). /diagnostics is ERROR until every input is back.
+
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
   subscribes  imu (sensor_msgs/Imu), joint_states (sensor_msgs/JointState), gait_mode
-              (huhr_msgs/GaitMode), cpg_state (huhr_msgs/CpgState), hip_efforts (huhr_msgs/HipEfforts)
+              (huhr_msgs/GaitMode), cpg_state (huhr_msgs/CpgState), hip_efforts (huhr_msgs/HipEfforts),
+              /clock
   publishes   thrust (huhr_msgs/ThrusterCommand), /diagnostics
 
 Parameters:
@@ -47,6 +53,7 @@ INPUTS = ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts")
 
 class AllocatorNode(ControllerNode):
     node_name = "allocator"
+    safe_text = "adhesion thrust held (the last command)"
 
     def start(self) -> None:
         self.setup_common(INPUTS, on_params=self._on_params)
@@ -61,6 +68,8 @@ class AllocatorNode(ControllerNode):
         self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance), qos.CONTROL)
         self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
         self.join = self.make_join("imu", INPUTS[1:])
+        self.setup_watchdog(INPUTS)
+        self._last: ThrusterCommand | None = None
         t = self.params.thrusters
         self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}")
 
@@ -73,6 +82,14 @@ class AllocatorNode(ControllerNode):
     def _joints(self, msg: JointState) -> tuple[object, str]:
         """msgs.joint_reading, with the absurd-velocity bound of the parameter file."""
         return msgs.joint_reading(msg, max_velocity=msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
+
+    def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
+        """The last thrust command again, stamped t (nothing before the first)."""
+        if self._last is None:
+            return False
+        self._last.header.stamp = msgs.time_from_ns(t_ns)
+        self.pub.publish(self._last)
+        return True
 
     def _step(self, joined: Joined) -> bool:
         v = joined.values
@@ -88,6 +105,7 @@ class AllocatorNode(ControllerNode):
         msg = msgs.fill_thruster_command(ThrusterCommand(), result)
         msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
         self.pub.publish(msg)
+        self._last = msg
         return True
 
 

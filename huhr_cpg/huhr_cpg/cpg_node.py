@@ -17,29 +17,48 @@ on /diagnostics. The planner slews toward a new value at ``gait.desired_yaw_rate
 use is on /diagnostics (``desired_yaw``). The message has no stamp: for a run that repeats bit
 for bit, send it while no step is in flight (e.g. with the bridge paused).
 
+Safe state (huhr_ros.node, huhr_ros.watchdog): when ``imu``, ``gait_mode``, ``joint_states`` or
+``thrust`` has been silent for more than ``safety.watchdog_timeout`` of sim time, the gait
+freezes: each step (also from a /clock tick) publishes the last targets again, with target
+velocity 0, and the oscillators stand still. When the inputs are back the network goes on from
+where it stood, one period later: the targets continue with no jump. (Without thrust the stance
+legs are not pressed to their wall, so the gait must not go on; joint_states and thrust are
+watched only.)
+
+Re-synchronisation after a restart: with ``resume_from`` set to a file written by
+huhr_core.resume (``huhr run`` writes the last ``cpg_state`` and ``hip_targets`` it saw before it
+restarts a crashed cpg node), the network starts from that state (u, v, cycles, stance), the
+held support angles from its targets, and the first step repeats those targets exactly.
+
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
-  subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64)
+  subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64),
+              joint_states (sensor_msgs/JointState) and thrust (huhr_msgs/ThrusterCommand) for the
+              watchdog only, /clock
   publishes   cpg_state (huhr_msgs/CpgState), hip_targets (huhr_msgs/HipTargets), /diagnostics
 
 Parameters:
   scenario (string, read-only, default "paper"): scenario name or file (plane pitches, desired yaw).
+  resume_from (string, read-only, default ""): a resume file (huhr_core.resume); empty: start fresh.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 
-from sensor_msgs.msg import Imu
+import numpy as np
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
+from huhr_core import resume
 from huhr_core.angles import wrap_to_pi
 from huhr_core.attitude import body_attitude
 from huhr_core.mode import TRANSITION
 from huhr_core.params import Params
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
-from huhr_msgs.msg import CpgState, GaitMode, HipTargets
+from huhr_msgs.msg import CpgState, GaitMode, HipTargets, ThrusterCommand
 from huhr_ros import msgs, qos
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
@@ -48,6 +67,7 @@ from huhr_ros.sync import Joined
 
 class CpgNode(ControllerNode):
     node_name = "cpg"
+    safe_text = "gait frozen, hip targets held"
 
     def start(self) -> None:
         self.setup_common(["imu", "gait_mode", "desired_yaw"], on_params=self._on_params)
@@ -56,12 +76,25 @@ class CpgNode(ControllerNode):
         self.pitches = self.scenario.pitches
         self.desired_yaw = self._wrap(self.scenario.desired_yaw)
         self.planner = GaitPlanner(self.params)
+        self._held: object | None = None  # the last CpgOutput published, velocity zeroed (the safe output)
+        resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume) to start the network from",
+                                             allow_empty=True)
+        self._resume_pending = bool(resume_file)
+        if resume_file:
+            saved = resume.load(resume_file)
+            self._held = resume.apply(saved, self.planner)
+            self.desired_yaw = self._wrap(saved.desired_yaw)
+            self.get_logger().info(f"re-synchronised from {resume_file}: the state of t = {self.planner.last_t:.9g} s, "
+                                   f"desired yaw {self.desired_yaw:g} rad")
         self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
         self.pub_targets = self.advertise(HipTargets, "hip_targets", qos.CONTROL)
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(Float64, "desired_yaw", self._on_desired_yaw, qos.OPERATOR)
         self.join = self.make_join("imu", ["gait_mode"], on_time_reset=self._on_time_reset)
+        self.watch_only(JointState, "joint_states", qos.CONTROL)
+        self.watch_only(ThrusterCommand, "thrust", qos.CONTROL)
+        self.setup_watchdog(["imu", "gait_mode", "joint_states", "thrust"])
         self.diag.extra["desired_yaw"] = self.desired_yaw
         self.get_logger().info(
             f"scenario {self.scenario.name!r}, desired yaw {self.desired_yaw:g} rad, omega {self.params.cpg.omega:g} Hz; "
@@ -76,6 +109,8 @@ class CpgNode(ControllerNode):
     def _on_time_reset(self) -> None:
         self.get_logger().warning("sim time went back: the CPG network starts again from its initial state")
         self.planner = GaitPlanner(self.params)
+        self._held = None
+        self._resume_pending = False
 
     def _on_desired_yaw(self, msg: Float64) -> None:
         value = float(msg.data)
@@ -98,7 +133,19 @@ class CpgNode(ControllerNode):
     def _mode(self, msg: GaitMode):
         return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
 
+    def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
+        """The frozen gait: the last targets again, target velocity 0, stamped t; the network does
+        not move, and its clock is set to t so that it goes on from here one period later."""
+        if self._held is None:
+            return False
+        self.planner.last_t = msgs.seconds(t_ns)
+        self._publish(t_ns, self._held)
+        return True
+
     def _step(self, joined: Joined) -> bool:
+        if self._resume_pending:  # the first step after a restart: the saved targets, then on from there
+            self._resume_pending = False
+            return self.safe_step(joined.stamp_ns, joined)
         t = msgs.seconds(joined.stamp_ns)
         q, mode = joined.values["imu"], joined.values["gait_mode"]
         level = body_attitude(q, 0.0)  # the pitch does not depend on the reference plane
@@ -110,14 +157,18 @@ class CpgNode(ControllerNode):
                                out.wall_pitch, out.delta_theta):
             self.diag.nonfinite(f"cpg_state/hip_targets at t = {t:.9g} s")
             return False
-        stamp = msgs.time_from_ns(joined.stamp_ns)
+        self._publish(joined.stamp_ns, out)
+        self._held = replace(out, velocity=np.zeros_like(out.velocity))
+        return True
+
+    def _publish(self, t_ns: int, out) -> None:
+        stamp = msgs.time_from_ns(t_ns)
         state = msgs.fill_cpg_state(CpgState(), out)
         state.header.stamp = stamp
         targets = msgs.fill_hip_targets(HipTargets(), out)
         targets.header.stamp = stamp
         self.pub_targets.publish(targets)  # first: the PD, then the allocator, wait on it
         self.pub_state.publish(state)
-        return True
 
 
 def main(args: list[str] | None = None) -> int:

@@ -9,8 +9,14 @@ huhr_core.pd.pd_torque with the wrapped position error, k_p = hip_motor.kp, k_d 
 clamped to +-hip_motor.effort_limit. A non-finite input is rejected (that step gets no command;
 the driver holds the last one). An empty joint_states.velocity reads as zeros.
 
+Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): when ``hip_targets`` is silent (the
+cpg node died), the PD holds the last targets it had, with target velocity 0, on the fresh
+encoders. When ``joint_states`` is silent it cannot close the loop and publishes nothing: the
+driver's command-silence rule then holds the legs (huhr_sim_bridge.hold, README). Either way
+/diagnostics is ERROR.
+
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
-  subscribes  joint_states (sensor_msgs/JointState), hip_targets (huhr_msgs/HipTargets)
+  subscribes  joint_states (sensor_msgs/JointState), hip_targets (huhr_msgs/HipTargets), /clock
   publishes   hip_efforts (huhr_msgs/HipEfforts), /diagnostics
 
 hip_motor.kp, hip_motor.kd and hip_motor.effort_limit may be set while running.
@@ -32,6 +38,8 @@ from huhr_ros.sync import Joined
 
 class HipPdNode(ControllerNode):
     node_name = "hip_pd"
+    safe_on_tick = False  # without joint_states there is no PD to run
+    safe_text = "hip targets held (PD on the last targets)"
 
     def start(self) -> None:
         self.setup_common(["joint_states", "hip_targets"])
@@ -39,6 +47,8 @@ class HipPdNode(ControllerNode):
         self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(HipTargets, "hip_targets", self.input("hip_targets", msgs.hip_targets), qos.CONTROL)
         self.join = self.make_join("joint_states", ["hip_targets"])
+        self.setup_watchdog(["joint_states", "hip_targets"])
+        self._held_targets: tuple[np.ndarray, np.ndarray] | None = None
         m = self.params.hip_motor
         self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
 
@@ -46,8 +56,19 @@ class HipPdNode(ControllerNode):
         """msgs.joint_reading, with the absurd-velocity bound of the parameter file."""
         return msgs.joint_reading(msg, max_velocity=msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
+    def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
+        """The PD on the last targets (target velocity 0), while hip_targets is silent."""
+        if joined is None or self._held_targets is None:
+            return False
+        return self._pd(joined, self._held_targets)
+
     def _step(self, joined: Joined) -> bool:
-        (q, dq), (qd, dqd) = joined.values["joint_states"], joined.values["hip_targets"]
+        qd, dqd = joined.values["hip_targets"]
+        self._held_targets = (np.asarray(qd, dtype=float), np.zeros(len(qd)))
+        return self._pd(joined, (qd, dqd))
+
+    def _pd(self, joined: Joined, targets: tuple) -> bool:
+        (q, dq), (qd, dqd) = joined.values["joint_states"], targets
         m = self.params.hip_motor
         tau = pd_torque(qd, dqd, q, dq, m.kp, m.kd, m.effort_limit)
         if not (msgs.all_finite(tau) and np.all(np.abs(tau) <= m.effort_limit)):

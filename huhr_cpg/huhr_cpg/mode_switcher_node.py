@@ -9,8 +9,12 @@ publishes ``gait_mode`` stamped t_k: theta is the body pitch of the IMU orientat
 or ``use_range`` false) d is None and c1 falls back to the pitch-rise detector of Sec. IV; a
 rejected (NaN) range also gives None for that step. The planes come from the scenario.
 
+Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): while ``imu`` is silent each step,
+also from a /clock tick, publishes the last gait mode again (the plane assignment holds; c1/c2
+are not evaluated). /diagnostics is ERROR meanwhile.
+
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
-  subscribes  imu (sensor_msgs/Imu), wall_distance (sensor_msgs/Range, +inf: nothing ahead)
+  subscribes  imu (sensor_msgs/Imu), wall_distance (sensor_msgs/Range, +inf: nothing ahead), /clock
   publishes   gait_mode (huhr_msgs/GaitMode), /diagnostics (diagnostic_msgs/DiagnosticArray)
 
 Parameters:
@@ -37,6 +41,7 @@ from huhr_ros.sync import Joined
 
 class ModeSwitcherNode(ControllerNode):
     node_name = "mode_switcher"
+    safe_text = "gait mode held"
 
     def start(self) -> None:
         self.setup_common(["imu", "wall_distance"], on_params=self._on_params)
@@ -50,8 +55,10 @@ class ModeSwitcherNode(ControllerNode):
         others, optional = [], {}
         if self.use_range:
             self.sub_range = self.subscribe(Range, "wall_distance", self.input("wall_distance", msgs.range_distance), qos.CONTROL)
-            others, optional = ["wall_distance"], {"wall_distance": lambda: self.sub_range.get_publisher_count() > 0}
+            others, optional = ["wall_distance"], {"wall_distance": lambda _t: self.sub_range.get_publisher_count() > 0}
         self.join = self.make_join("imu", others, optional=optional, on_time_reset=self._on_time_reset)
+        self.setup_watchdog(["imu"])
+        self._last: GaitMode | None = None
         self.get_logger().info(
             f"scenario {self.scenario.name!r} ({len(self.scenario.planes)} planes), "
             f"c1 from {'wall_distance, else ' if self.use_range else ''}the pitch rise; params {self.robot.file}")
@@ -65,6 +72,14 @@ class ModeSwitcherNode(ControllerNode):
         self.get_logger().warning("sim time went back: the mode switcher starts again on the floor")
         self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
 
+    def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
+        """The last gait mode again, stamped t (nothing before the first)."""
+        if self._last is None:
+            return False
+        self._last.header.stamp = msgs.time_from_ns(t_ns)
+        self.pub.publish(self._last)
+        return True
+
     def _step(self, joined: Joined) -> bool:
         t = msgs.seconds(joined.stamp_ns)
         pitch = body_attitude(joined.values["imu"], 0.0).pitch
@@ -75,6 +90,7 @@ class ModeSwitcherNode(ControllerNode):
         msg = msgs.fill_gait_mode(GaitMode(), out)
         msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
         self.pub.publish(msg)
+        self._last = msg
         return True
 
 

@@ -3,6 +3,7 @@
 One ``diagnostic_msgs/DiagnosticStatus`` named after the node (``/huhr/cpg``), published every
 ``period_s`` wall seconds. Level WARN when something was rejected or dropped since the last
 report, else OK. Values (strings; floats with repr so that they parse back exactly):
+Level ERROR while the node is in its safe state (``error``: why; huhr_ros.node, the watchdog).
 ``steps`` (published steps), ``rejected_<input>`` per input, ``rejected_total``,
 ``nonfinite_outputs`` (computed values that were not published), the join counters of
 ``huhr_ros.sync.JoinStats``, ``compute_p50_us`` / ``compute_p99_us`` / ``compute_max_us``
@@ -93,6 +94,8 @@ class Diagnostics:
         self.compute_s = Window(window)
         self.cpu_s = Window(window)
         self.compute_only_s = Window(window)
+        self.error = ""
+        """Non-empty while the node is in its safe state: level ERROR with this message."""
         self.extra: dict[str, Any] = {}
         """Node-specific values (the cpg node's current desired_yaw)."""
         self._subscriptions: dict[str, Any] = {}
@@ -173,10 +176,12 @@ class Diagnostics:
         level = DiagnosticStatus.WARN if bad > self._bad_reported else DiagnosticStatus.OK
         self._bad_reported = bad
         status = DiagnosticStatus()
-        status.level = level
         status.name = self.node.get_fully_qualified_name()
         status.hardware_id = HARDWARE_ID
         status.message = self.last_problem if level == DiagnosticStatus.WARN else "running"
+        if self.error:
+            level, status.message = DiagnosticStatus.ERROR, self.error
+        status.level = level
         status.values = [KeyValue(key=k, value=render(v)) for k, v in self.values().items()]
         msg = DiagnosticArray()
         msg.header.stamp = self.node.get_clock().now().to_msg()

@@ -7,7 +7,13 @@ A ``ControllerNode``:
   is kept). The computation uses only the inputs' header stamps, never the node's clock;
 - declares the robot parameters (``huhr_ros.params.RobotParameters``) and the join parameters
   ``stamp_tolerance``, ``join_timeout`` and ``diagnostics_period``;
-- reports on /diagnostics (``huhr_ros.diagnostics``).
+- reports on /diagnostics (``huhr_ros.diagnostics``);
+- watches its inputs (``huhr_ros.watchdog``): a step at which a watched input has been silent
+  for more than ``safety.watchdog_timeout`` of sim time gets the node's safe output
+  (:meth:`ControllerNode.safe_step`) instead of the normal one, and /diagnostics goes to ERROR.
+  The node subscribes to ``/clock`` for this: a tick at t acts for step t even when the node's
+  primary input is the silent one (``safe_on_tick``), and gives up on pending steps older than
+  the timeout (an upstream node died). A node publishes at most one output per stamp.
 
 ``run(NodeClass)`` is the body of each node's ``main``: exit 0 on shutdown (SIGINT/SIGTERM),
 2 with one log line naming the file or parameter, the key and the rule when the configuration is
@@ -35,7 +41,8 @@ from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
 from huhr_ros.msgs import stamp_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
-from huhr_ros.sync import StampJoin
+from huhr_ros.sync import Joined, StampJoin
+from huhr_ros.watchdog import Watchdog
 
 DEFAULT_NAMESPACE = "/huhr"
 DEFAULT_TOLERANCE_S = 0.01
@@ -61,6 +68,10 @@ class ControllerNode(Node, metaclass=ABCMeta):
     """Base of the four controller nodes. Subclasses set ``node_name`` and implement ``start``."""
 
     node_name: ClassVar[str] = "controller"
+    safe_on_tick: ClassVar[bool] = True
+    """Whether :meth:`safe_step` is called from a /clock tick (with no joined inputs)."""
+    safe_text: ClassVar[str] = "safe state"
+    """What the safe output is, for the log and /diagnostics."""
 
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
@@ -71,6 +82,8 @@ class ControllerNode(Node, metaclass=ABCMeta):
         self.diag: Diagnostics | None = None
         self._joins: list[StampJoin] = []
         self._publish_time = [0.0]
+        self.watchdog: Watchdog | None = None
+        self._last_out_ns = -1
         """Wall seconds spent in the publishers' ``publish`` during the current step (TimedPublisher)."""
 
     @property
@@ -85,6 +98,11 @@ class ControllerNode(Node, metaclass=ABCMeta):
     @abstractmethod
     def _step(self, joined: Any) -> bool:
         """Compute and publish one step from its joined inputs; True when it published."""
+
+    def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
+        """Publish the safe output for step ``t_ns`` (``joined``: its inputs, None from a /clock
+        tick); True when it published. Default: nothing."""
+        return False
 
     # --- helpers for start() ---
 
@@ -103,6 +121,67 @@ class ControllerNode(Node, metaclass=ABCMeta):
             lo=0.01, hi=3600.0))
         self.diag = Diagnostics(self, inputs, period)
 
+    def setup_watchdog(self, watched: Sequence[str]) -> None:
+        """Watch ``watched`` (inputs of the join, or topics of :meth:`watch_only`) on sim time."""
+        from rosgraph_msgs.msg import Clock as ClockMsg
+
+        from huhr_ros import qos
+
+        self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9))
+        self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.CONTROL)
+        assert self.diag is not None
+        self.diag.extra.update({"safe_state": False, "silent_inputs": "", "safe_steps": 0, "watchdog_trips": 0})
+
+    def watch_only(self, msg_type: type, topic: str, qos_profile: Any) -> Any:
+        """A subscription only for the watchdog: it notes the stamps of ``topic``."""
+        def seen(msg: Any) -> None:
+            t = stamp_ns(msg.header.stamp)
+            if self._plausible(t):
+                self.watchdog.seen(topic, t)
+        sub = self.create_subscription(msg_type, topic, seen, qos_profile)
+        assert self.diag is not None
+        self.diag.watch(topic, sub)
+        return sub
+
+    def _silent(self, name: str, t: int) -> bool:
+        return self.watchdog is not None and name in self.watchdog.silent_at(t)
+
+    def _plausible(self, t: int) -> bool:
+        now = self.get_clock().now().nanoseconds
+        return not (now > 0 and t > now + FUTURE_TOLERANCE_NS)
+
+    def _on_clock(self, msg: Any) -> None:
+        """A /clock tick at t: give up on steps that can no longer complete, then act for step t
+        if a watched input is silent."""
+        wd = self.watchdog
+        t = stamp_ns(msg.clock)
+        wd.tick(t)
+        if t < self._last_out_ns:
+            self._last_out_ns = -1  # sim time went back
+        for join in self._joins:
+            self._compute(join.expire_older_than(t - wd.timeout_ns))
+        silent = wd.silent_at(t)
+        if silent and self.safe_on_tick and t > self._last_out_ns:
+            self._note_safety(t, silent)
+            self._publish_step(t, lambda: self.safe_step(t, None))
+        self._poll_joins()
+
+    def _note_safety(self, t: int, silent: tuple[str, ...]) -> None:
+        change = self.watchdog.note(t, silent)
+        d = self.diag
+        d.extra.update({"safe_state": bool(silent), "silent_inputs": ",".join(silent), "safe_steps": self.watchdog.safe_steps,
+                        "watchdog_trips": self.watchdog.trips})
+        if change is None:
+            return
+        timeout = self.params.safety.watchdog_timeout
+        if silent:
+            d.error = (f"{self.safe_text}: {', '.join(silent)} silent for more than safety.watchdog_timeout = {timeout:g} s "
+                       f"(from t = {t / 1e9:.9g} s)")
+            self.get_logger().error(d.error)
+        else:
+            d.error = ""
+            self.get_logger().info(f"{', '.join(change.before)} back at t = {t / 1e9:.9g} s: normal operation")
+
     def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos_profile: Any) -> Any:
         """create_subscription, with its publisher count on /diagnostics."""
         sub = self.create_subscription(msg_type, topic, callback, qos_profile)
@@ -118,11 +197,11 @@ class ControllerNode(Node, metaclass=ABCMeta):
         self.diag.watch(topic, pub)
         return TimedPublisher(pub, self._publish_time)
 
-    def make_join(self, primary: str, others: Sequence[str], optional: Mapping[str, Callable[[], bool]] | None = None,
+    def make_join(self, primary: str, others: Sequence[str], optional: Mapping[str, Callable[[int], bool]] | None = None,
                   on_time_reset: Callable[[], None] | None = None) -> StampJoin:
         """A StampJoin with this node's tolerance and timeout, polled by a wall timer."""
         join = StampJoin(primary, others, tolerance_ns=round(self.tolerance_s * 1e9), timeout_s=self.join_timeout_s,
-                         optional=optional, on_time_reset=on_time_reset)
+                         optional=optional, on_time_reset=on_time_reset, silent=self._silent)
         self._joins.append(join)
         assert self.diag is not None
         self.diag.join_stats.append(join.stats)
@@ -148,8 +227,8 @@ class ControllerNode(Node, metaclass=ABCMeta):
 
         def callback(msg: Any) -> None:
             t = stamp_ns(msg.header.stamp)
-            now = self.get_clock().now().nanoseconds
-            if now > 0 and t > now + FUTURE_TOLERANCE_NS:  # it would become the newest stamp and stall the join
+            if not self._plausible(t):  # it would become the newest stamp and stall the join
+                now = self.get_clock().now().nanoseconds
                 self.diag.reject(name, f"stamp {t / 1e9:.9g} s is {(t - now) / 1e9:.3g} s ahead of the clock (from the future)")
                 return
             value, reason = convert(msg)
@@ -157,15 +236,30 @@ class ControllerNode(Node, metaclass=ABCMeta):
                 self.diag.reject(name, reason)
                 self._compute(self.join.reject(name, t))
             else:
+                if self.watchdog is not None and name in self.watchdog.names:
+                    self.watchdog.seen(name, t)
                 self._compute(self.join.add(name, t, value))
 
         return callback
 
     def _compute(self, steps: list[Any]) -> None:
         for joined in steps:
-            self.timed_step(lambda j=joined: self._step(j))
+            t = joined.stamp_ns
+            if t == self._last_out_ns:
+                continue  # published already (the safe output, from the /clock tick)
+            silent = self.watchdog.silent_at(t) if self.watchdog is not None else ()
+            if self.watchdog is not None:
+                self._note_safety(t, silent)
+            if silent:
+                self._publish_step(t, lambda j=joined: self.safe_step(j.stamp_ns, j))
+            else:
+                self._publish_step(t, lambda j=joined: self._step(j))
 
-    def timed_step(self, fn: Callable[[], bool]) -> None:
+    def _publish_step(self, t: int, fn: Callable[[], bool]) -> None:
+        if self.timed_step(fn):
+            self._last_out_ns = t
+
+    def timed_step(self, fn: Callable[[], bool]) -> bool:
         """Run one step callback; a step that published counts, with its duration (wall, thread
         CPU, and wall less the time inside ``publish``), in diagnostics."""
         spent = self._publish_time
@@ -176,6 +270,7 @@ class ControllerNode(Node, metaclass=ABCMeta):
             wall = time.perf_counter() - t0
             assert self.diag is not None
             self.diag.step_done(wall, time.thread_time() - c0, wall - spent[0])
+        return bool(published)
 
 
 class TimedPublisher:

@@ -119,8 +119,10 @@ def declare_node_parameter(
     lo: float | None = None,
     hi: float | None = None,
     constraints: str = "",
+    allow_empty: bool = False,
 ) -> Any:
-    """Declare a read-only node parameter; ParameterError (naming the key and rule) on a bad value."""
+    """Declare a read-only node parameter; ParameterError (naming the key and rule) on a bad value
+    (an empty string too, unless ``allow_empty``)."""
     ptype = Parameter.Type.from_parameter_value(default).value
     d = ParameterDescriptor(
         name=name, type=ptype, read_only=True, description=f"{description} [{unit}]" if unit else description,
@@ -138,7 +140,7 @@ def declare_node_parameter(
                              + (f" {rule}{(' ' + unit) if unit else ''}" if rule else "") + f", got {got!r}") from None
     if isinstance(value, float) and not math.isfinite(value):
         raise ParameterError(_source(node), name, f"must be finite, got {value!r}")
-    if isinstance(value, str) and not value:
+    if isinstance(value, str) and not value and not allow_empty:
         raise ParameterError(_source(node), name, "must not be empty")
     return value
 

@@ -10,8 +10,14 @@ One input is the *primary* (its stamps define the steps); the others are joined 
   whose stamp lies within ``tolerance_ns`` of the step's; without one, the step is dropped
   (counted). Waiting for the exact sample first keeps lockstep runs deterministic.
 
-An *optional* input (the range sensor) is waited for only while its ``present()`` says a source
-exists; otherwise, or if its sample for the step was rejected, the step gets ``None`` for it.
+An *optional* input (the range sensor) is waited for only while its ``present(t)`` says a source
+exists for step t; otherwise, or if its sample for the step was rejected, the step gets ``None``
+for it. Any input for which ``silent(name, t)`` is true (the node's watchdog: it has been silent
+too long) is not waited for either: the step gets ``None`` for it, and the node computes its safe
+output.
+
+:meth:`StampJoin.expire_older_than` gives up, in sim time, on pending steps that can no longer
+complete (their inputs' publisher died): they resolve as after a wall timeout.
 A required input rejected for a step (non-finite, malformed) drops that step.
 
 Steps are produced in stamp order. A primary stamp older than the newest one is either a reset
@@ -84,11 +90,12 @@ class StampJoin:
         *,
         tolerance_ns: int,
         timeout_s: float,
-        optional: Mapping[str, Callable[[], bool]] | None = None,
+        optional: Mapping[str, Callable[[int], bool]] | None = None,
         depth: int = 16,
         clock: Callable[[], float] = time.monotonic,
         on_time_reset: Callable[[], None] | None = None,
         reset_ns: int = 1_000_000_000,
+        silent: Callable[[str, int], bool] | None = None,
     ) -> None:
         if tolerance_ns < 0 or not timeout_s > 0 or depth < 1:
             raise ValueError(f"need tolerance_ns >= 0, timeout_s > 0, depth >= 1; got {tolerance_ns}, {timeout_s}, {depth}")
@@ -104,6 +111,7 @@ class StampJoin:
         self.clock = clock
         self.on_time_reset = on_time_reset
         self.reset_ns = int(reset_ns)
+        self.silent = silent
         self.stats = JoinStats()
         self.last_ns: int | None = None
         self._samples: dict[str, dict[int, Any]] = {name: {} for name in (primary, *self.others)}
@@ -203,7 +211,9 @@ class StampJoin:
             if v is REJECTED:
                 return (None if optional else _DROP), True, False
             return v, True, False
-        if optional and not self.optional[name]():
+        if optional and not self.optional[name](t):
+            return None, True, False
+        if self.silent is not None and self.silent(name, t):
             return None, True, False
         superseded = any(s > t for s in buf)
         if not (superseded or expired):
@@ -215,6 +225,14 @@ class StampJoin:
         if best is None:
             return (None if optional else _DROP), False, not superseded
         return buf[best], False, not superseded
+
+    def expire_older_than(self, t_ns: int) -> list[Joined]:
+        """Treat the pending steps stamped before ``t_ns`` as timed out (each takes an input within
+        the tolerance, or is dropped); return the steps that resolve now."""
+        expired = [s for s in self._pending if s < t_ns]
+        for s in expired:
+            self._pending[s] = float("-inf")
+        return self.poll() if expired else []
 
     @property
     def pending(self) -> int:

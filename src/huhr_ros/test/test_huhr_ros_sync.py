@@ -91,7 +91,7 @@ def test_a_rejected_required_input_drops_the_step_at_once() -> None:
 
 def test_optional_input_is_waited_for_only_while_present() -> None:
     present = {"value": False}
-    j = StampJoin("a", ("r",), tolerance_ns=0, timeout_s=1.0, optional={"r": lambda: present["value"]}, clock=FakeClock())
+    j = StampJoin("a", ("r",), tolerance_ns=0, timeout_s=1.0, optional={"r": lambda _t: present["value"]}, clock=FakeClock())
     [step] = j.add("a", 20 * MS, "a")
     assert step.values["r"] is None
     present["value"] = True
@@ -128,7 +128,7 @@ def test_bad_configuration() -> None:
     with pytest.raises(ValueError):
         StampJoin("a", ("b",), tolerance_ns=-1, timeout_s=1.0)
     with pytest.raises(ValueError):
-        StampJoin("a", ("b",), tolerance_ns=0, timeout_s=1.0, optional={"x": lambda: True})
+        StampJoin("a", ("b",), tolerance_ns=0, timeout_s=1.0, optional={"x": lambda _t: True})
 
 
 def test_a_late_primary_sample_is_out_of_order_not_a_reset() -> None:

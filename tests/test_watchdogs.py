@@ -1,0 +1,166 @@
+"""The controller nodes' watchdogs (issue 6), one node at a time, fed from this test on sim time.
+
+- cpg: imu goes silent for 0.4 s while /clock goes on. After safety.watchdog_timeout the node
+  publishes, at every step, the last targets again with target velocity 0 (the gait frozen) and
+  /diagnostics is ERROR; when imu is back the targets go on with no jump.
+- allocator: hip_efforts goes silent (the hip PD died). After the timeout every step, also
+  those with no hip_efforts at all, gets the last thrust command again; then normal thrust.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from huhr_core.attitude import Attitude, quaternion_from_attitude
+from huhr_core.mode import ModeSwitcher
+from huhr_core.params import load_params
+from huhr_core.planner import GaitPlanner
+from huhr_core.scenario import load_scenario
+from huhr_ros.msgs import fill_cpg_state, fill_gait_mode, stamp_ns, time_from_ns
+from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace
+
+PERIOD_NS = 20_000_000
+START_TIMEOUT = 30.0
+SILENT_FROM, SILENT_TO = 60, 80  # steps without the input: 0.4 s
+STEPS = 130
+ERROR = 2
+
+
+def _clock(t_ns: int):
+    from rosgraph_msgs.msg import Clock
+
+    return Clock(clock=time_from_ns(t_ns))
+
+
+def _q(t: float) -> np.ndarray:
+    return quaternion_from_attitude(Attitude(roll=0.0, pitch=0.01 * math.sin(3 * t), yaw=0.2))
+
+
+@pytest.fixture()
+def graph():
+    ros_test_env()
+    g = Graph("watchdog_test")
+    yield g
+    g.close()
+
+
+def _start(graph: Graph, module: str, tag: str, tmp_path, ns: str) -> NodeProcess:
+    return NodeProcess(module, tmp_path / f"{tag}.log", ns, {"scenario": "paper", "diagnostics_period": 0.05}, ros_test_env())
+
+
+def test_cpg_freezes_on_a_silent_imu_and_resumes_without_a_jump(graph: Graph, tmp_path) -> None:
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
+
+    from huhr_msgs.msg import GaitMode, HipTargets, ThrusterCommand
+
+    ns = unique_namespace("wd_cpg")
+    proc = _start(graph, "huhr_cpg.cpg_node", "cpg", tmp_path, ns)
+    try:
+        targets: dict[int, object] = {}
+        graph.collect(HipTargets, f"{ns}/hip_targets", fn=lambda m: targets.__setitem__(stamp_ns(m.header.stamp), m))
+        pubs = {name: graph.publisher(t, f"{ns}/{name}") for name, t in
+                (("imu", Imu), ("gait_mode", GaitMode), ("joint_states", JointState), ("thrust", ThrusterCommand))}
+        clock = graph.publisher(Clock, "/clock")
+        diag = DiagnosticsWatch(graph, f"{ns}/cpg")
+        assert graph.spin_until(lambda: graph.matched() or not proc.running(), START_TIMEOUT) and proc.running(), proc.output()
+        graph.spin_for(0.5)
+        params = load_params()
+        switcher = ModeSwitcher(params, load_scenario("paper").pitches)
+        levels_in_silence: list[int] = []
+        timeout_steps = round(params.safety.watchdog_timeout * 1e9 / PERIOD_NS)
+        for k in range(STEPS):
+            t_ns = k * PERIOD_NS
+            t = t_ns / 1e9
+            clock.publish(_clock(t_ns))
+            pubs["gait_mode"].publish(stamped(fill_gait_mode(GaitMode(), switcher.update(t, 0.0, None)), t_ns))
+            pubs["joint_states"].publish(joint_state_msg(np.zeros(6), np.zeros(6), t_ns))
+            pubs["thrust"].publish(stamped(ThrusterCommand(), t_ns))
+            silent = SILENT_FROM <= k < SILENT_TO
+            if not silent:
+                pubs["imu"].publish(imu_msg(_q(t), t_ns))
+            if silent and k <= SILENT_FROM + timeout_steps:  # not yet judged silent: no output can come
+                graph.spin_for(0.15)
+                continue
+            assert graph.spin_until(lambda t_ns=t_ns: t_ns in targets or not proc.running(), 5.0), f"no targets at step {k}"
+            if silent:
+                graph.spin_for(0.06)
+                levels_in_silence.append(diag.levels[-1] if diag.levels else -1)
+        pos = {s: np.asarray(m.position) for s, m in targets.items()}
+        vel = {s: np.asarray(m.velocity) for s, m in targets.items()}
+        last_normal = (SILENT_FROM - 1) * PERIOD_NS
+        frozen = [s for s in sorted(pos) if SILENT_FROM * PERIOD_NS <= s < SILENT_TO * PERIOD_NS]
+        assert len(frozen) == SILENT_TO - SILENT_FROM - timeout_steps  # every step once judged silent
+        for s in frozen:  # the gait frozen: the last targets again, at rest
+            np.testing.assert_array_equal(pos[s], pos[last_normal])
+            assert not np.any(vel[s])
+        assert not np.any(vel[SILENT_TO * PERIOD_NS])  # the step the imu comes back is still judged on the silence
+        assert ERROR in levels_in_silence, f"diagnostics levels during the silence: {levels_in_silence}"
+        # back: the network goes on from where it stood; the first step moves like any normal step
+        normal_steps = [np.abs(pos[(k + 1) * PERIOD_NS] - pos[k * PERIOD_NS]).max() for k in range(20, SILENT_FROM - 1)]
+        first = np.abs(pos[(SILENT_TO + 1) * PERIOD_NS] - pos[SILENT_TO * PERIOD_NS]).max()
+        assert 0 < first <= max(normal_steps) + 1e-9, (first, max(normal_steps))
+        assert any(np.any(vel[s]) for s in pos if s > (SILENT_TO + 1) * PERIOD_NS)  # walking again
+        assert diag.latest.get("watchdog_trips") == "1" and diag.latest.get("safe_state") == "false"
+    finally:
+        proc.stop()
+
+
+def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: Graph, tmp_path) -> None:
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
+
+    from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, ThrusterCommand
+
+    ns = unique_namespace("wd_alloc")
+    proc = _start(graph, "huhr_allocator.allocator_node", "allocator", tmp_path, ns)
+    try:
+        thrust: dict[int, np.ndarray] = {}
+        graph.collect(ThrusterCommand, f"{ns}/thrust", fn=lambda m: thrust.__setitem__(stamp_ns(m.header.stamp), np.asarray(m.thrust)))
+        pubs = {name: graph.publisher(t, f"{ns}/{name}") for name, t in (
+            ("imu", Imu), ("joint_states", JointState), ("gait_mode", GaitMode), ("cpg_state", CpgState), ("hip_efforts", HipEfforts))}
+        clock = graph.publisher(Clock, "/clock")
+        diag = DiagnosticsWatch(graph, f"{ns}/allocator")
+        assert graph.spin_until(lambda: graph.matched() or not proc.running(), START_TIMEOUT) and proc.running(), proc.output()
+        graph.spin_for(0.5)
+        params = load_params()
+        planner = GaitPlanner(params)
+        switcher = ModeSwitcher(params, load_scenario("paper").pitches)
+        timeout_steps = round(params.safety.watchdog_timeout * 1e9 / PERIOD_NS)
+        errors = 0
+        for k in range(STEPS):
+            t_ns = k * PERIOD_NS
+            t = t_ns / 1e9
+            out = planner.update(t, 0.0, 0.2, 0.0, False, np.zeros(6), 0.0)
+            clock.publish(_clock(t_ns))
+            pubs["imu"].publish(imu_msg(_q(t), t_ns))
+            pubs["joint_states"].publish(joint_state_msg(np.mod(out.position, 2 * np.pi), out.velocity, t_ns))
+            pubs["gait_mode"].publish(stamped(fill_gait_mode(GaitMode(), switcher.update(t, 0.0, None)), t_ns))
+            pubs["cpg_state"].publish(stamped(fill_cpg_state(CpgState(), out), t_ns))
+            silent = SILENT_FROM <= k < SILENT_TO
+            if not silent:
+                efforts = HipEfforts()
+                efforts.effort = 2.0 * np.sin(np.arange(6) + 3 * t)  # stance torques: the pressing changes every step
+                pubs["hip_efforts"].publish(stamped(efforts, t_ns))
+            if silent and k <= SILENT_FROM + timeout_steps:
+                graph.spin_for(0.15)
+                continue
+            assert graph.spin_until(lambda t_ns=t_ns: t_ns in thrust or not proc.running(), 5.0), f"no thrust at step {k}"
+            if silent:
+                graph.spin_for(0.06)
+                errors += bool(diag.levels) and diag.levels[-1] == ERROR
+        last_normal = thrust[(SILENT_FROM - 1) * PERIOD_NS]
+        held = [s for s in sorted(thrust) if SILENT_FROM * PERIOD_NS <= s <= SILENT_TO * PERIOD_NS]
+        assert len(held) == SILENT_TO - SILENT_FROM - timeout_steps + 1
+        for s in held:
+            np.testing.assert_array_equal(thrust[s], last_normal)
+        assert np.any(np.abs(last_normal) > 0.1)  # there was an adhesion thrust to hold
+        after = [thrust[s] for s in sorted(thrust) if s > SILENT_TO * PERIOD_NS]
+        assert any(not np.array_equal(a, last_normal) for a in after)  # allocating again
+        assert all(np.all(np.abs(a) <= params.thrusters.limit) and np.all(np.isfinite(a)) for a in thrust.values())
+        assert errors > 0 and diag.latest.get("silent_inputs") == ""
+    finally:
+        proc.stop()
