@@ -8,9 +8,20 @@ ROS 2 launch is not on PyPI, so this is a small supervisor (huhr_ros.processes).
 3. waits until every node reports, on /diagnostics, a publisher for each of its inputs, and the
    graph shows every expected subscription; then ``reset``s the bridge, so that step 0 goes out
    again, to everybody (the first step 0 went out before the nodes existed);
-4. runs the scenario to its end, sending the operator yaw commands on ``desired_yaw`` (with the
-   bridge paused around each, so the command lands between steps), with a tqdm progress bar;
-5. stops everything with SIGINT and exits non-zero, naming the process, if any died.
+4. runs the scenario to its end, sending the operator yaw commands on ``desired_yaw``, with a
+   tqdm progress bar. For each command the bridge pauses by itself (its ``pause_at``) at the
+   last step before the command's time; the command goes out between that step and the next,
+   so it is in force from the first step at or after its time, in every run alike;
+5. supervises: a controller node or the recorder that dies is started again
+   (huhr_bringup.restarts: at most 3 times, after 0.5, 1, 2 s), with its log in
+   ``OUT/logs/<name>.<n>.log``. While it is down the bridge steps every FAULT_STEP_WALL wall
+   seconds (its ``lockstep_timeout`` and ``min_step_wall``), so that sim time goes on at a
+   steady pace, 0.1x real time, under the command-silence rule and the other nodes' watchdogs; a restarted cpg node resumes from the last
+   ``cpg_state``/``hip_targets`` (huhr_core.resume); a restarted recorder writes ``OUT/bag.<n>``.
+   A scenario's ``faults: - {kill: NAME, at: S}`` sends that process SIGKILL at sim time S;
+   ``OUT/faults.json`` lists the kills and restarts;
+6. stops everything with SIGINT and exits non-zero, naming the process, if the bridge died or a
+   process used up its restarts.
 
 For evaluation it listens to ground truth, gait_mode, cpg_state, joint_states, leg contacts and
 thrust, joins them by stamp, and writes ``OUT/kpis.json`` (huhr_bringup.kpis; identical for two runs of
@@ -22,6 +33,7 @@ reads the scenario from there).
 from __future__ import annotations
 
 import importlib.util
+import math
 import os
 import random
 import re
@@ -49,17 +61,25 @@ NODES = {
 }
 INPUTS = {  # each node must see a publisher on each of its inputs before the run starts
     "mode_switcher": ("imu", "wall_distance"),
-    "cpg": ("imu", "gait_mode"),
+    "cpg": ("imu", "gait_mode", "joint_states", "thrust"),  # the last two for its watchdog
     "hip_pd": ("joint_states", "hip_targets"),
     "allocator": ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"),
 }
 CONSUMERS = {  # subscriptions by the stack itself on each topic (the supervisor and recorder add theirs)
-    "imu": 3, "joint_states": 2, "wall_distance": 1, "gait_mode": 2, "cpg_state": 1, "hip_targets": 1,
-    "hip_efforts": 2, "thrust": 1,
+    "imu": 3, "joint_states": 3, "wall_distance": 1, "gait_mode": 2, "cpg_state": 1, "hip_targets": 1,
+    "hip_efforts": 2, "thrust": 2,
 }
 WATCHED = ("sim/ground_truth", "sim/leg_contacts", "gait_mode", "cpg_state", "joint_states", "hip_targets", "thrust")
 """Topics the supervisor itself listens to (for the KPIs)."""
 START_TIMEOUT = 90.0
+NORMAL_LOCKSTEP_TIMEOUT = 60.0
+"""The bridge's lockstep_timeout in a run: every command comes, however loaded the machine."""
+FAULT_STEP_WALL = 0.2
+"""... and while a node is down: the bridge steps every 0.2 wall seconds, with what commands came
+(the command-silence rule for the others) and the other nodes' safe outputs: sim time runs at a
+steady 0.1x real time, whether the safe outputs come at once or not at all."""
+OUTPUTS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
+"""The collected topic that shows a restarted node is back (hip_pd and the recorder: diagnostics)."""
 JOIN_TIMEOUT_S = 30.0
 """The nodes' join_timeout here: in lockstep (and in ``huhr replay``) every exactly stamped input
 does come, however loaded the machine; the default 1 s would drop a step whose input is late."""
@@ -81,15 +101,36 @@ def _collectors(graph: Any, ns: str) -> dict[str, dict[int, Any]]:
     def keep(name: str, fn):
         return lambda m: data[name].__setitem__(stamp_ns(m.header.stamp), fn(m))
 
+    def keep_last(name: str, fn, n: int = 8):
+        def on(m: Any) -> None:
+            d = data[name]
+            d[stamp_ns(m.header.stamp)] = fn(m)
+            while len(d) > n:
+                del d[next(iter(d))]
+        return on
+
+    def both(a, b):
+        def on(m: Any) -> None:
+            a(m)
+            b(m)
+        return on
+
+    def fields(*names: str):
+        return lambda m: {k: np.array(getattr(m, k)) for k in names}
+
     graph.collect(Odometry, f"{ns}/sim/ground_truth", fn=keep("truth", lambda m: (
         (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z),
         (m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w))))
     graph.collect(GaitMode, f"{ns}/gait_mode", fn=keep("mode", lambda m: (m.mode, m.wall_index)))
-    graph.collect(CpgState, f"{ns}/cpg_state", fn=keep("cpg", lambda m: tuple(m.stance)))
+    # cpg_state and hip_targets: also the whole of the last few, for a restarted cpg node (huhr_core.resume).
+    # One subscription per topic: huhr run counts them to know when the recorder has subscribed too.
+    graph.collect(CpgState, f"{ns}/cpg_state", fn=both(keep("cpg", lambda m: tuple(m.stance)),
+                                                       keep_last("cpg_full", fields("u", "v", "stance", "cycle"))))
     graph.collect(JointState, f"{ns}/joint_states", fn=keep("joints", lambda m: tuple(m.position)))
     graph.collect(LegContacts, f"{ns}/sim/leg_contacts", fn=keep("contacts", lambda m: (
         tuple(m.in_contact), tuple(m.normal_force), tuple(m.tangential_force), tuple(m.slip_speed))))
-    graph.collect(HipTargets, f"{ns}/hip_targets", fn=keep("targets", lambda m: tuple(m.position)))
+    graph.collect(HipTargets, f"{ns}/hip_targets", fn=both(keep("targets", lambda m: tuple(m.position)), keep_last(
+        "targets_full", fields("position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta"))))
     graph.collect(ThrusterCommand, f"{ns}/thrust", fn=keep("thrust", lambda m: (tuple(m.thrust), tuple(m.saturated))))
     return data
 
@@ -145,7 +186,8 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     try:
         procs["sim_bridge"] = NodeProcess("huhr_sim_bridge.bridge_node", logs / "sim_bridge.log", namespace, {
             **common, "mode": "lockstep", "duration": float(scenario.duration), "seed": scenario.seed,
-            "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0, "lockstep_timeout": 60.0}, env)
+            "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0,
+            "lockstep_timeout": NORMAL_LOCKSTEP_TIMEOUT}, env)
         reset = graph.node.create_client(Trigger, f"{namespace}/reset")
         pause = graph.node.create_client(Trigger, f"{namespace}/pause")
         resume = graph.node.create_client(Trigger, f"{namespace}/resume")
@@ -154,8 +196,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
         procs.update(start_controllers(logs, namespace, common, env))
         recording = record and importlib.util.find_spec("huhr_bringup.recorder") is not None
         if recording:
-            procs["recorder"] = NodeProcess("huhr_bringup.recorder", logs / "recorder.log", namespace,
-                                            {"output": str(out / "bag"), "use_sim_time": True}, env)
+            procs["recorder"] = _start_recorder(out, logs, namespace, env)
         expected = {t: CONSUMERS.get(t, 0) + (t in WATCHED) + int(recording) for t in set(CONSUMERS) | set(WATCHED)}
 
         def ready() -> bool:
@@ -166,34 +207,45 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
         _raise_if_dead(procs)
         graph.spin_for(1.0)
         for d in data.values():
-            d.clear()
+            d.clear()  # (the step 0 before the reset)
         if not _call(graph, reset):
             raise RunError("sim_bridge: reset failed")
         commands = list(scenario.yaw_commands)
+        supervisor = _Supervisor(graph, procs, data, diags, recorder_diag, out, logs, namespace, common, env, scenario)
+        if commands:
+            supervisor.set_bridge(pause_at=float(commands[0][0]))
+        period_ns = round(params.control.period * 1e9)
         started = time.monotonic()
         # a bar on a terminal; in a log (CI) a line every 10 s
         bar = tqdm(total=round(float(scenario.duration), 2), unit="sim s", desc="  huhr run", file=sys.stdout,
                    mininterval=1.0 if sys.stdout.isatty() else 10.0, bar_format="{l_bar}{bar}| {n:.1f}/{total:g} s [{elapsed}, {rate_fmt}]")
         while procs["sim_bridge"].running():
             graph.spin_for(0.05)
-            _raise_if_dead({k: v for k, v in procs.items() if k != "sim_bridge"})
             now = max(data["truth"], default=0) / 1e9
-            if commands and now >= commands[0][0] - 0.5:
+            supervisor.check(now)
+            if commands and max(data["truth"], default=0) + period_ns >= round(commands[0][0] * 1e9):  # paused there (pause_at)
                 _quiesce(graph, _pause(graph, pause), data, recorder_diag if recording else None, namespace)
                 yaw_pub.publish(Float64(data=float(commands[0][1])))
                 graph.spin_until(lambda: abs(float(diags["cpg"].latest.get("desired_yaw", "nan")) - commands[0][1]) < 1e-9, 5.0)
                 commands.pop(0)
+                if commands:
+                    supervisor.set_bridge(pause_at=float(commands[0][0]))
                 _call(graph, resume)
-            bar.update(round(now - bar.n, 2))
+            bar.update(round(min(now, bar.total) - bar.n, 2))
         wall = time.monotonic() - started
         bar.close()
         graph.spin_for(1.0)
+        supervisor.write()
         rc = procs["sim_bridge"].proc.returncode
         if rc != 0:
             raise RunError(f"sim_bridge: exited with status {rc} (see logs/sim_bridge.log)")
     finally:
         codes = {name: p.stop() for name, p in procs.items()}
         graph.close()
+    for name, c in list(codes.items()):
+        if name in procs and name != "sim_bridge" and c == -9 and any(
+                e.process == name and e.killed_by_scenario for e in supervisor.policy.events):
+            del codes[name]  # killed by the scenario right at the end
     failed = {n: c for n, c in codes.items() if c not in (0, -2, 130)}
     if failed:
         raise RunError("; ".join(f"{n}: exited with status {c} (see logs/{n}.log)" for n, c in failed.items()))
@@ -251,6 +303,143 @@ def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]],
     graph.spin_until(lambda: max(data["thrust"], default=-1) >= last, 5.0)
     if recorder is not None:
         graph.spin_until(lambda: recorder.count(f"{namespace}/thrust") >= len(data["thrust"]), 5.0)
+
+
+def _start_recorder(out: Path, logs: Path, namespace: str, env: Mapping[str, str], attempt: int = 0) -> Any:
+    from huhr_ros.processes import NodeProcess
+
+    suffix = f".{attempt}" if attempt else ""
+    return NodeProcess("huhr_bringup.recorder", logs / f"recorder{suffix}.log", namespace,
+                       {"output": str(out / f"bag{suffix}"), "use_sim_time": True}, env)
+
+
+class _Supervisor:
+    """Kills what the scenario says to kill, restarts what died (huhr_bringup.restarts)."""
+
+    def __init__(self, graph: Any, procs: dict[str, Any], data: dict[str, dict[int, Any]], diags: Mapping[str, Any],
+                 recorder_diag: Any, out: Path, logs: Path, namespace: str, common: Mapping[str, Any],
+                 env: Mapping[str, str], scenario: Scenario) -> None:
+        from huhr_bringup.restarts import RestartPolicy
+
+        self.graph, self.procs, self.data, self.diags = graph, procs, data, diags
+        self.recorder_diag = recorder_diag
+        self.out, self.logs, self.namespace, self.common, self.env = out, logs, namespace, common, env
+        self.policy = RestartPolicy()
+        self.scenario = scenario
+        self.kills = [f for f in scenario.kills() if f.target in procs]
+        self.killed: list[dict[str, Any]] = []
+        self.down: dict[str, Any] = {}  # process -> its Event, until it is back
+        self.old: list[Any] = []
+        self._by_scenario: set[str] = set()
+        self._set_params = None
+
+    def check(self, now: float) -> None:
+        import signal
+
+        while self.kills and now >= self.kills[0].at:
+            f = self.kills.pop(0)
+            p = self.procs[f.target]
+            if p.running():
+                os.kill(p.proc.pid, signal.SIGKILL)
+                p.proc.wait()
+                self._by_scenario.add(f.target)
+                self.killed.append({"process": f.target, "at": f.at, "sim_time": now})
+                print(f"  huhr run: t = {now:.2f} s: killed {f.target} (SIGKILL), as the scenario says", flush=True)
+        for name, p in list(self.procs.items()):
+            if name == "sim_bridge" or p.running() or name in self.down:
+                continue
+            self._restart(name, p, now)
+        for name, event in list(self.down.items()):
+            back = self._back_at(name, event)
+            if back is not None:
+                event.back_at, event.wall_to_back_s = back, time.monotonic() - event.wall_died
+                print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
+                      f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
+                del self.down[name]
+                if name != "recorder" and not set(self.down) - {"recorder"}:
+                    self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
+
+    def _restart(self, name: str, p: Any, now: float) -> None:
+        status = p.proc.returncode
+        by_scenario = name in self._by_scenario
+        self._by_scenario.discard(name)
+        event = self.policy.crashed(name, status, now, killed_by_scenario=by_scenario)
+        if event is None:
+            raise RunError(f"{name}: died with status {status} at t = {now:.2f} s, after {self.policy.max_restarts} restarts "
+                           f"(see logs/{name}*.log)")
+        event.wall_died = time.monotonic()
+        print(f"  huhr run: t = {now:.2f} s: {name} died with status {status}; restart {event.attempt} of "
+              f"{self.policy.max_restarts} in {event.delay_s:g} s", flush=True)
+        if name != "recorder":  # the recorder is not in the loop: the bridge need not go on without it
+            self.set_bridge(lockstep_timeout=FAULT_STEP_WALL, min_step_wall=FAULT_STEP_WALL)
+        p.stop()
+        self.old.append(p)
+        self.graph.spin_for(event.delay_s)
+        if name == "recorder":
+            self.procs[name] = _start_recorder(self.out, self.logs, self.namespace, self.env, event.attempt)
+            self.recorder_diag.latest = {}
+        else:
+            from huhr_ros.processes import NodeProcess
+
+            params = {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": 0.2, **self.common}
+            if name == "cpg":
+                params["resume_from"] = self._resume_file(event.attempt)
+            self.diags[name].latest = {}
+            self.procs[name] = NodeProcess(NODES[name], self.logs / f"{name}.{event.attempt}.log", self.namespace, params, self.env)
+        self.down[name] = event
+
+    def _resume_file(self, attempt: int) -> str:
+        """The last cpg_state and hip_targets of one stamp, and the desired yaw, for the cpg node (huhr_core.resume)."""
+        from huhr_core import resume
+
+        full = self.data["cpg_full"]
+        stamp = max(set(full) & set(self.data["targets_full"]))
+        state, targets = full[stamp], self.data["targets_full"][stamp]
+        path = self.logs / f"cpg_resume.{attempt}.yaml"
+        yaw = float(self.diags["cpg"].latest.get("desired_yaw", "nan"))  # the value the dead node had in use
+        if not math.isfinite(yaw):
+            yaw = self.scenario.desired_yaw_at(stamp / 1e9)
+        resume.write(path, stamp, yaw, {**state, **targets})
+        return str(path)
+
+    def _back_at(self, name: str, event: Any) -> float | None:
+        died_ns = round(event.died_at * 1e9)
+        if name in OUTPUTS:
+            later = [s for s in self.data[OUTPUTS[name]] if s > died_ns]
+            return min(later) / 1e9 if later else None
+        if name == "recorder":  # back once it records the commands again (its diagnostics come at 1 Hz)
+            infos = self.graph.node.get_subscriptions_info_by_topic(f"{self.namespace}/thrust")
+            back = any(i.node_name == "recorder" for i in infos)
+        else:
+            back = bool(self.diags[name].latest) and self.diags[name].count("steps") > 0
+        return max(self.data["truth"], default=0) / 1e9 if back else None
+
+    def set_bridge(self, **values: float) -> None:
+        """Set parameters of the bridge (lockstep_timeout, min_step_wall, pause_at)."""
+        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+        from rcl_interfaces.srv import SetParameters
+
+        if self._set_params is None:
+            self._set_params = self.graph.node.create_client(SetParameters, f"{self.namespace}/sim_bridge/set_parameters")
+        request = SetParameters.Request(parameters=[
+            Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(value)))
+            for name, value in values.items()])
+        if not self._set_params.wait_for_service(timeout_sec=10.0):
+            raise RunError("sim_bridge: its set_parameters service is not there")
+        future = self._set_params.call_async(request)
+        if not (self.graph.spin_until(future.done, 10.0) and all(r.successful for r in future.result().results)):
+            raise RunError(f"sim_bridge: could not set {values}")
+
+    def write(self) -> None:
+        """OUT/faults.json, when something was killed or restarted."""
+        import json
+
+        if self.killed or self.policy.events:
+            doc = {"killed": self.killed, "restarts": self.policy.as_json(),
+                   "still_down": sorted(self.down)}
+            (self.out / "faults.json").write_text(json.dumps(doc, indent=2) + "\n")
+        for p in self.old:
+            p.stop()
 
 
 def _dead(procs: dict[str, Any]) -> bool:

@@ -1,0 +1,154 @@
+"""Issue 6's system tests: faults during a climb, on the full multi-process stack (`huhr run`).
+
+- imu_dropout: the IMU is silent for 2 s mid-climb. The nodes go to their safe states (gait
+  frozen, hip targets held, adhesion thrust held, ERROR on /diagnostics); the robot stays on the
+  wall, then climbs on.
+- node_crashes: SIGKILL to the allocator, then the cpg node, then the recorder. The supervisor
+  restarts each; the allocator is back within 1 s of sim time; the cpg node resumes from the
+  last cpg_state with no jump in hip_targets; the recorder's bag up to the kill recovers with
+  `huhr bag recover`; the robot does not fall and the run completes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from huhr_core.scenario import load_scenario
+
+PERIOD_NS = 20_000_000
+ERROR = 2
+
+
+def _huhr(*args: str, timeout: float) -> subprocess.CompletedProcess:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run([sys.executable, "-m", "huhr_bringup.cli", *args], capture_output=True, text=True, timeout=timeout, env=env)
+
+
+def _run(tmp_path_factory, scenario: str) -> Path:
+    out = tmp_path_factory.mktemp(scenario) / "run"
+    proc = _huhr("run", "--scenario", scenario, "--out", str(out), "--no-report", timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return out
+
+
+def _height(run: dict, t: float) -> float:
+    """Height up the vertical wall (world z, ground truth) at sim time t."""
+    i = int(np.searchsorted(run["t"], t))
+    return float(run["position"][min(i, len(run["t"]) - 1), 2])
+
+
+def _read(bag: Path, topics: tuple[str, ...]) -> dict[str, list]:
+    from rosbags.highlevel import AnyReader
+
+    out: dict[str, list] = {t: [] for t in topics}
+    with AnyReader([bag]) as reader:
+        cons = [c for c in reader.connections if c.topic in topics]
+        for c, _, raw in reader.messages(connections=cons):
+            out[c.topic].append(reader.deserialize(raw, c.msgtype))
+    return out
+
+
+def _stamp(m) -> int:
+    return m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+
+
+@pytest.fixture(scope="module")
+def dropout(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory, "imu_dropout")
+
+
+@pytest.fixture(scope="module")
+def crashes(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory, "node_crashes")
+
+
+def test_imu_dropout_freezes_holds_the_wall_and_climbs_on(dropout: Path) -> None:
+    [fault] = load_scenario("imu_dropout").faults
+    start, end = fault.at, fault.at + fault.duration
+    kpis = json.loads((dropout / "kpis.json").read_text())
+    assert kpis["fell_off"] is False
+    run = dict(np.load(dropout / "run.npz"))
+    before, during_end, final = _height(run, start), _height(run, end), _height(run, run["t"][-1])
+    assert before > 0.3, "the dropout must come mid-climb"
+    assert abs(during_end - before) < 0.05, (before, during_end)  # frozen: held on the wall, it neither climbs nor slides
+    assert final - during_end > 0.3, (during_end, final)  # and it climbs on
+
+    msgs = _read(dropout / "bag", ("/huhr/hip_targets", "/huhr/imu", "/diagnostics"))
+    assert not [m for m in msgs["/huhr/imu"] if start <= _stamp(m) / 1e9 < end - 1e-9]  # the bridge really dropped it
+    targets = {_stamp(m): m for m in msgs["/huhr/hip_targets"]}
+    frozen = [targets[s] for s in sorted(targets) if start + 0.15 <= s / 1e9 < end]
+    assert len(frozen) >= round((fault.duration - 0.15) * 1e9 / PERIOD_NS) - 1  # a target at every step of the silence
+    first = np.asarray(frozen[0].position)
+    assert all(np.array_equal(np.asarray(m.position), first) and not np.any(m.velocity) for m in frozen)
+    levels = {}
+    for m in msgs["/diagnostics"]:
+        for s in m.status:
+            if s.name in ("/huhr/cpg", "/huhr/allocator", "/huhr/hip_pd"):
+                values = {kv.key: kv.value for kv in s.values}
+                levels.setdefault(s.name, []).append((s.level, values.get("safe_state")))
+    assert (ERROR, "true") in levels["/huhr/cpg"] and (ERROR, "true") in levels["/huhr/allocator"]
+    assert levels["/huhr/cpg"][-1][1] == "false"  # and back to normal operation
+
+
+def test_killed_allocator_is_back_within_a_second_and_the_robot_holds(crashes: Path) -> None:
+    faults = json.loads((crashes / "faults.json").read_text())
+    assert [k["process"] for k in faults["killed"]] == ["allocator", "cpg", "recorder"]
+    restarts = {r["process"]: r for r in faults["restarts"]}
+    assert set(restarts) == {"allocator", "cpg", "recorder"} and faults["still_down"] == []
+    alloc = restarts["allocator"]
+    assert alloc["killed_by_scenario"] and alloc["status"] == -9 and alloc["attempt"] == 1
+    assert 0 < alloc["sim_to_back_s"] <= 1.0, alloc
+    run = dict(np.load(crashes / "run.npz"))
+    kpis = json.loads((crashes / "kpis.json").read_text())
+    assert kpis["fell_off"] is False
+    died, back = alloc["died_at"], alloc["back_at"]
+    assert _height(run, died) > 0.3, "the kill must come mid-climb"
+    assert _height(run, back) > _height(run, died) - 0.03  # it did not slide down while the allocator was away
+    assert _height(run, run["t"][-1]) > _height(run, restarts["cpg"]["back_at"]) + 0.3  # climbing on after both restarts
+    assert (crashes / "logs" / "allocator.1.log").is_file() and (crashes / "logs" / "cpg.1.log").is_file()
+
+
+def test_killed_cpg_resumes_its_oscillators_without_a_jump(crashes: Path, tmp_path: Path) -> None:
+    cpg = {r["process"]: r for r in json.loads((crashes / "faults.json").read_text())["restarts"]}["cpg"]
+    assert cpg["sim_to_back_s"] <= 2.0, cpg
+    # the recorder was killed after the cpg came back: its bag, recovered, holds the restart
+    recovered = tmp_path / "recovered"
+    proc = _huhr("bag", "recover", str(crashes / "bag"), "--out", str(recovered), timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    msgs = _read(recovered, ("/huhr/hip_targets", "/huhr/cpg_state"))
+    pos = {_stamp(m): np.asarray(m.position) for m in msgs["/huhr/hip_targets"]}
+    stamps = sorted(pos)
+    died_ns, back_ns = round(cpg["died_at"] * 1e9), round(cpg["back_at"] * 1e9)
+    last_before = max(s for s in stamps if s <= died_ns)
+    first_after = min(s for s in stamps if s > died_ns)
+    assert first_after == back_ns and not [s for s in stamps if last_before < s < first_after]
+    np.testing.assert_array_equal(pos[first_after], pos[last_before])  # the bound at the restart: no jump at all
+    climbing = [s for s in stamps if 5e9 <= s < last_before]
+    normal = max(np.abs(pos[b] - pos[a]).max() for a, b in zip(climbing, climbing[1:]))
+    after = [s for s in stamps if s >= first_after][:50]
+    largest = max(np.abs(pos[b] - pos[a]).max() for a, b in zip(after, after[1:]))
+    assert 0 < largest <= normal + 1e-9, (largest, normal)  # then it moves as the gait always does (<= 0.3 rad a step)
+    state = {_stamp(m): m for m in msgs["/huhr/cpg_state"]}
+    np.testing.assert_array_equal(np.asarray(state[first_after].u), np.asarray(state[last_before].u))  # re-synchronised
+
+
+def test_killed_recorder_bag_recovers_and_recording_goes_on(crashes: Path, tmp_path: Path) -> None:
+    from huhr_bringup.bag import doctor
+
+    killed_at = {k["process"]: k["sim_time"] for k in json.loads((crashes / "faults.json").read_text())["killed"]}["recorder"]
+    status, lines = doctor(crashes / "bag")
+    assert status == 1, lines  # killed: not finalized
+    recovered = tmp_path / "recovered"
+    assert _huhr("bag", "recover", str(crashes / "bag"), "--out", str(recovered), timeout=120).returncode == 0
+    assert doctor(recovered)[0] == 0
+    thrust = [_stamp(m) / 1e9 for m in _read(recovered, ("/huhr/thrust",))["/huhr/thrust"]]
+    assert min(thrust) == 0.0 and killed_at - 1.5 <= max(thrust) <= killed_at + 0.1  # up to the kill, at most a chunk lost
+    later = [_stamp(m) / 1e9 for m in _read(crashes / "bag.1", ("/huhr/thrust",))["/huhr/thrust"]]
+    assert later and min(later) > killed_at and max(later) >= 23.9  # the restarted recorder took over to the end
