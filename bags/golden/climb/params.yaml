@@ -86,3 +86,8 @@
       pitch_rise_window: 2.0          # s, window of that pitch-rise detector, chosen
       middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
       rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen
+    safety:
+      watchdog_timeout: 0.1           # s of sim time without imu/joint_states: controllers go to the safe state (issue 6), chosen
+      command_timeout: 0.1            # s without hip_efforts/thrust: the driver holds the legs and the thrust, chosen
+      thrust_hold: 2.0                # s the driver then holds the last thrust (adhesion), chosen
+      thrust_ramp: 2.0                # s over which it then ramps the thrust to zero, chosen
