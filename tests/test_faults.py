@@ -1,8 +1,10 @@
 """Issue 6's system tests: faults during a climb, on the full multi-process stack (`huhr run`).
 
-- imu_dropout: the IMU is silent for 2 s mid-climb. The nodes go to their safe states (gait
+- sensor_dropout: the IMU is silent for 2 s mid-climb. The nodes go to their safe states (gait
   frozen, hip targets held, adhesion thrust held, ERROR on /diagnostics); the robot stays on the
-  wall, then climbs on.
+  wall, then climbs on. Later the hip encoders are silent for 1 s: the hip PD stops, the driver
+  (the bridge) holds the legs, the allocator holds the thrust, and the robot again stays, then
+  climbs on.
 - node_crashes: SIGKILL to the allocator, then the cpg node, then the recorder. The supervisor
   restarts each; the allocator is back within 1 s of sim time; the cpg node resumes from the
   last cpg_state with no jump in hip_targets; the recorder's bag up to the kill recovers with
@@ -61,7 +63,7 @@ def _stamp(m) -> int:
 
 @pytest.fixture(scope="module")
 def dropout(tmp_path_factory) -> Path:
-    return _run(tmp_path_factory, "imu_dropout")
+    return _run(tmp_path_factory, "sensor_dropout")
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +72,8 @@ def crashes(tmp_path_factory) -> Path:
 
 
 def test_imu_dropout_freezes_holds_the_wall_and_climbs_on(dropout: Path) -> None:
-    [fault] = load_scenario("imu_dropout").faults
+    fault = load_scenario("sensor_dropout").faults[0]
+    assert fault.target == "imu"
     start, end = fault.at, fault.at + fault.duration
     kpis = json.loads((dropout / "kpis.json").read_text())
     assert kpis["fell_off"] is False
@@ -95,6 +98,25 @@ def test_imu_dropout_freezes_holds_the_wall_and_climbs_on(dropout: Path) -> None
                 levels.setdefault(s.name, []).append((s.level, values.get("safe_state")))
     assert (ERROR, "true") in levels["/huhr/cpg"] and (ERROR, "true") in levels["/huhr/allocator"]
     assert levels["/huhr/cpg"][-1][1] == "false"  # and back to normal operation
+
+
+def test_encoder_dropout_the_driver_holds_the_legs_and_the_robot_climbs_on(dropout: Path) -> None:
+    fault = load_scenario("sensor_dropout").faults[1]
+    assert fault.target == "joint_states"
+    start, end = fault.at, fault.at + fault.duration
+    run = dict(np.load(dropout / "run.npz"))
+    assert abs(_height(run, end) - _height(run, start)) < 0.05
+    assert _height(run, run["t"][-1]) - _height(run, end) > 0.15
+    msgs = _read(dropout / "bag", ("/huhr/hip_efforts", "/huhr/thrust", "/diagnostics"))
+    efforts = [_stamp(m) / 1e9 for m in msgs["/huhr/hip_efforts"]]
+    assert not [t for t in efforts if start + 1e-9 < t < end - 1e-9]  # no encoders: no PD
+    held_thrust = [np.asarray(m.thrust) for m in msgs["/huhr/thrust"] if start + 0.15 <= _stamp(m) / 1e9 < end]
+    assert len(held_thrust) >= 40 and all(np.array_equal(x, held_thrust[0]) for x in held_thrust)  # the allocator holds it
+    bridge = [{kv.key: kv.value for kv in s.values} for m in msgs["/diagnostics"] for s in m.status if s.name == "/huhr/sim_bridge"]
+    held = [v for v in bridge if v.get("legs_held") == "true"]
+    assert held and all(v["thrust_held"] == "false" for v in held)  # the driver holds the legs; the thrust keeps coming
+    assert int(bridge[-1]["legs_held_steps"]) >= round((fault.duration - 0.15) * 1e9 / PERIOD_NS)
+    assert bridge[-1]["legs_held"] == "false"
 
 
 def test_killed_allocator_is_back_within_a_second_and_the_robot_holds(crashes: Path) -> None:
@@ -152,3 +174,7 @@ def test_killed_recorder_bag_recovers_and_recording_goes_on(crashes: Path, tmp_p
     assert min(thrust) == 0.0 and killed_at - 1.5 <= max(thrust) <= killed_at + 0.1  # up to the kill, at most a chunk lost
     later = [_stamp(m) / 1e9 for m in _read(crashes / "bag.1", ("/huhr/thrust",))["/huhr/thrust"]]
     assert later and min(later) > killed_at and max(later) >= 23.9  # the restarted recorder took over to the end
+    # the robot is unaffected: from before the kill to the end, every step has every output
+    run = dict(np.load(crashes / "run.npz"))
+    t = run["t"][run["t"] >= killed_at - 1.0]
+    assert np.allclose(np.diff(t), PERIOD_NS / 1e9) and t[-1] >= 23.98

@@ -24,8 +24,9 @@ def _scenario(tmp_path: Path, faults: object) -> Path:
 
 
 def test_shipped_fault_scenarios_load() -> None:
-    s = load_scenario("imu_dropout")
+    s = load_scenario("sensor_dropout")
     assert s.dropped("imu", 12.0) and s.dropped("imu", 13.99) and not s.dropped("imu", 14.0) and not s.dropped("joint_states", 13.0)
+    assert s.dropped("joint_states", 17.5) and not s.kills()
     kills = load_scenario("node_crashes").kills()
     assert [f.target for f in kills] == ["allocator", "cpg", "recorder"] and [f.at for f in kills] == sorted(f.at for f in kills)
 
