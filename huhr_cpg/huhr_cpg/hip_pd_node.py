@@ -49,6 +49,7 @@ class HipPdNode(ControllerNode):
         self.join = self.make_join("joint_states", ["hip_targets"])
         self.setup_watchdog(["joint_states", "hip_targets"])
         self._held_targets: tuple[np.ndarray, np.ndarray] | None = None
+        self._zeros = np.zeros(6)
         m = self.params.hip_motor
         self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
 
@@ -64,7 +65,7 @@ class HipPdNode(ControllerNode):
 
     def _step(self, joined: Joined) -> bool:
         qd, dqd = joined.values["hip_targets"]
-        self._held_targets = (np.asarray(qd, dtype=float), np.zeros(len(qd)))
+        self._held_targets = (qd, self._zeros)  # for the safe state: these targets, at rest
         return self._pd(joined, (qd, dqd))
 
     def _pd(self, joined: Joined, targets: tuple) -> bool:

@@ -178,12 +178,13 @@ class ThrustPlanner:
         """Thrusts for the hip torques tau, hip angles q and stance flags a_i at this attitude."""
         p, a = self.params, self.params.allocation
         walls = np.asarray(leg_wall_pitch, dtype=float)
+        normals = {w: attitude.normal_in_body(w) for w in set(walls.tolist())}  # one or two planes, not six
         request = wrench_request(
             tau=tau, q=q, stance=stance, theta=attitude.pitch, phi=attitude.roll, leg_wall_pitch=walls,
             transition=transition, l_r=p.legs.radius, mu=a.mu, margin=a.normal_force_margin,
             min_normal_force=a.min_normal_force, k_phi=p.control.k_phi, buoyancy=p.buoyancy, weight=p.weight,
             r_b=self.r_b, up_body=attitude.up_body,
-            leg_normals=np.array([attitude.normal_in_body(w) for w in walls]),
+            leg_normals=np.array([normals[w] for w in walls.tolist()]),
             hip_reaction_gain=a.hip_reaction_gain,
         )
         return self.allocator.allocate(request, preset=self.rear_preset if transition else None)

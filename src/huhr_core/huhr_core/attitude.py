@@ -19,6 +19,7 @@ on a vertical wall, 0 means straight up.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -47,7 +48,11 @@ def quaternion_from_attitude(att: Attitude) -> np.ndarray:
 
 def plane_heading(q_xyzw: ArrayLike, plane_pitch: float) -> float:
     """Heading of the body in a plane of pitch ``plane_pitch`` (module docstring), in (-pi, pi]."""
-    forward = Rotation.from_quat(np.asarray(q_xyzw, dtype=float)).apply([1.0, 0.0, 0.0])
+    return _heading_of(Rotation.from_quat(np.asarray(q_xyzw, dtype=float)).apply([1.0, 0.0, 0.0]), plane_pitch)
+
+
+def _heading_of(forward: np.ndarray, plane_pitch: float) -> float:
+    """plane_heading from the body's forward axis in world coordinates."""
     s, c = np.sin(plane_pitch), np.cos(plane_pitch)
     up_slope = np.array([c, 0.0, s])
     left = np.array([0.0, 1.0, 0.0])
@@ -76,11 +81,15 @@ class BodyAttitude:
     up_body: np.ndarray
     rotation: Rotation
 
+    @cached_property
+    def _inverse(self) -> Rotation:
+        return self.rotation.inv()
+
     def normal_in_body(self, plane_pitch: float) -> np.ndarray:
         """Outward normal of a plane in the paper body frame (column 2 of (5), from the full orientation)."""
         from huhr_core.frames import vector_to_paper
 
-        return vector_to_paper(self.rotation.inv().apply(plane_normal(plane_pitch)))
+        return vector_to_paper(self._inverse.apply(plane_normal(plane_pitch)))
 
 
 def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float) -> BodyAttitude:
@@ -92,5 +101,6 @@ def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float) -> BodyAttitu
     up = np.array([0.0, 0.0, 1.0])
     pitch = float(np.arcsin(np.clip(m[:, 0] @ up, -1.0, 1.0)))
     roll = float(np.arcsin(np.clip(m[:, 1] @ plane_normal(reference_plane_pitch), -1.0, 1.0)))
-    heading = plane_heading(q_xyzw, reference_plane_pitch)
-    return BodyAttitude(pitch, roll, heading, vector_to_paper(rot.inv().apply(up)), rot)
+    # m[:, 0] is rot.apply(x) and m[2] is rot.inv().apply(up), bit for bit, without two more scipy calls
+    heading = _heading_of(m[:, 0], reference_plane_pitch)
+    return BodyAttitude(pitch, roll, heading, vector_to_paper(m[2, :].copy()), rot)

@@ -73,10 +73,13 @@ class HopfNetwork:
         r2 = u * u + v * v
         growth = self.sigma * (self.radius**2 - r2)
         w = 2.0 * np.pi * self.omega
-        own = np.column_stack([growth * u - w * v, growth * v + w * u])
+        out = np.empty_like(x)  # (the same numbers as np.column_stack, without its overhead)
+        out[:, 0] = growth * u - w * v
+        out[:, 1] = growth * v + w * u
         rotated = np.einsum("ijab,jb->ija", self._rot, x)  # Rot(phi_i^j) X_j
         coupling = np.einsum("ij,ija->ia", self._offdiag, rotated - x[:, None, :])
-        return own + self.coupling * coupling
+        out += self.coupling * coupling
+        return out
 
     def step(self, dt: float, substeps: int = 2) -> NDArray[np.float64]:
         """Advance the network by ``dt`` seconds (RK4 in ``substeps`` equal steps)."""

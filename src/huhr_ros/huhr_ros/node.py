@@ -167,6 +167,8 @@ class ControllerNode(Node, metaclass=ABCMeta):
         self._poll_joins()
 
     def _note_safety(self, t: int, silent: tuple[str, ...]) -> None:
+        if not silent and not self.watchdog.silent:
+            return  # the normal path: nothing to note
         change = self.watchdog.note(t, silent)
         d = self.diag
         d.extra.update({"safe_state": bool(silent), "silent_inputs": ",".join(silent), "safe_steps": self.watchdog.safe_steps,
