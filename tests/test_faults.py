@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
 
 PERIOD_NS = 20_000_000
@@ -85,9 +86,12 @@ def test_imu_dropout_freezes_holds_the_wall_and_climbs_on(dropout: Path) -> None
 
     msgs = _read(dropout / "bag", ("/huhr/hip_targets", "/huhr/imu", "/diagnostics"))
     assert not [m for m in msgs["/huhr/imu"] if start <= _stamp(m) / 1e9 < end - 1e-9]  # the bridge really dropped it
+    stamps = [_stamp(m) for m in msgs["/huhr/hip_targets"]]
+    assert len(stamps) == len(set(stamps)), "one hip_targets per stamp"
     targets = {_stamp(m): m for m in msgs["/huhr/hip_targets"]}
-    frozen = [targets[s] for s in sorted(targets) if start + 0.15 <= s / 1e9 < end]
-    assert len(frozen) >= round((fault.duration - 0.15) * 1e9 / PERIOD_NS) - 1  # a target at every step of the silence
+    timeout = load_params().safety.watchdog_timeout  # the first step judged silent: the last imu is older than this
+    frozen = [targets[s] for s in sorted(targets) if start + timeout - 1e-9 <= s / 1e9 < end]
+    assert len(frozen) == round((fault.duration - timeout) * 1e9 / PERIOD_NS)  # a target at every step of the silence
     first = np.asarray(frozen[0].position)
     assert all(np.array_equal(np.asarray(m.position), first) and not np.any(m.velocity) for m in frozen)
     levels = {}
@@ -150,7 +154,8 @@ def test_killed_cpg_resumes_its_oscillators_without_a_jump(crashes: Path, tmp_pa
     died_ns, back_ns = round(cpg["died_at"] * 1e9), round(cpg["back_at"] * 1e9)
     last_before = max(s for s in stamps if s <= died_ns)
     first_after = min(s for s in stamps if s > died_ns)
-    assert first_after == back_ns and not [s for s in stamps if last_before < s < first_after]
+    assert len(stamps) == len(set(stamps)), "one hip_targets per stamp"
+    assert first_after == back_ns  # (the supervisor's figure is the first target after the kill)
     np.testing.assert_array_equal(pos[first_after], pos[last_before])  # the bound at the restart: no jump at all
     climbing = [s for s in stamps if 5e9 <= s < last_before]
     normal = max(np.abs(pos[b] - pos[a]).max() for a, b in zip(climbing, climbing[1:]))

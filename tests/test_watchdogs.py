@@ -5,6 +5,9 @@
   /diagnostics is ERROR; when imu is back the targets go on with no jump.
 - allocator: hip_efforts goes silent (the hip PD died). After the timeout every step, also
   those with no hip_efforts at all, gets the last thrust command again; then normal thrust.
+- mode_switcher: wall_distance goes silent while its publisher stays. The node does not wait for
+  it (huhr run's join_timeout is 30 s): every step gets its gait mode, from the pitch fallback.
+Each node publishes exactly one output per stamp, in stamp order.
 """
 
 from __future__ import annotations
@@ -61,7 +64,9 @@ def test_cpg_freezes_on_a_silent_imu_and_resumes_without_a_jump(graph: Graph, tm
     proc = _start(graph, "huhr_cpg.cpg_node", "cpg", tmp_path, ns)
     try:
         targets: dict[int, object] = {}
-        graph.collect(HipTargets, f"{ns}/hip_targets", fn=lambda m: targets.__setitem__(stamp_ns(m.header.stamp), m))
+        stamps: list[int] = []
+        graph.collect(HipTargets, f"{ns}/hip_targets", fn=lambda m: (stamps.append(stamp_ns(m.header.stamp)),
+                                                                      targets.__setitem__(stamp_ns(m.header.stamp), m)))
         pubs = {name: graph.publisher(t, f"{ns}/{name}") for name, t in
                 (("imu", Imu), ("gait_mode", GaitMode), ("joint_states", JointState), ("thrust", ThrusterCommand))}
         clock = graph.publisher(Clock, "/clock")
@@ -89,6 +94,7 @@ def test_cpg_freezes_on_a_silent_imu_and_resumes_without_a_jump(graph: Graph, tm
             if silent:
                 graph.spin_for(0.06)
                 levels_in_silence.append(diag.levels[-1] if diag.levels else -1)
+        assert stamps == sorted(set(stamps)), "one output per stamp, in stamp order"
         pos = {s: np.asarray(m.position) for s, m in targets.items()}
         vel = {s: np.asarray(m.velocity) for s, m in targets.items()}
         last_normal = (SILENT_FROM - 1) * PERIOD_NS
@@ -119,7 +125,9 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
     proc = _start(graph, "huhr_allocator.allocator_node", "allocator", tmp_path, ns)
     try:
         thrust: dict[int, np.ndarray] = {}
-        graph.collect(ThrusterCommand, f"{ns}/thrust", fn=lambda m: thrust.__setitem__(stamp_ns(m.header.stamp), np.asarray(m.thrust)))
+        stamps: list[int] = []
+        graph.collect(ThrusterCommand, f"{ns}/thrust", fn=lambda m: (stamps.append(stamp_ns(m.header.stamp)),
+                                                                      thrust.__setitem__(stamp_ns(m.header.stamp), np.asarray(m.thrust))))
         pubs = {name: graph.publisher(t, f"{ns}/{name}") for name, t in (
             ("imu", Imu), ("joint_states", JointState), ("gait_mode", GaitMode), ("cpg_state", CpgState), ("hip_efforts", HipEfforts))}
         clock = graph.publisher(Clock, "/clock")
@@ -152,6 +160,8 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
             if silent:
                 graph.spin_for(0.06)
                 errors += bool(diag.levels) and diag.levels[-1] == ERROR
+        graph.spin_for(0.3)
+        assert stamps == sorted(set(stamps)), "one output per stamp, in stamp order"
         last_normal = thrust[(SILENT_FROM - 1) * PERIOD_NS]
         held = [s for s in sorted(thrust) if SILENT_FROM * PERIOD_NS <= s <= SILENT_TO * PERIOD_NS]
         assert len(held) == SILENT_TO - SILENT_FROM - timeout_steps + 1
@@ -162,5 +172,41 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
         assert any(not np.array_equal(a, last_normal) for a in after)  # allocating again
         assert all(np.all(np.abs(a) <= params.thrusters.limit) and np.all(np.isfinite(a)) for a in thrust.values())
         assert errors > 0 and diag.latest.get("silent_inputs") == ""
+    finally:
+        proc.stop()
+
+
+def test_mode_switcher_does_not_wait_for_a_silent_range_sensor(graph: Graph, tmp_path) -> None:
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, Range
+
+    from huhr_msgs.msg import GaitMode
+    from huhr_ros.testing import range_msg
+
+    ns = unique_namespace("wd_mode")
+    proc = NodeProcess("huhr_cpg.mode_switcher_node", tmp_path / "mode.log", ns,
+                       {"scenario": "paper", "diagnostics_period": 0.05, "join_timeout": 30.0}, ros_test_env())
+    try:
+        stamps: list[int] = []
+        graph.collect(GaitMode, f"{ns}/gait_mode", fn=lambda m: stamps.append(stamp_ns(m.header.stamp)))
+        pub_imu, pub_range = graph.publisher(Imu, f"{ns}/imu"), graph.publisher(Range, f"{ns}/wall_distance")
+        clock = graph.publisher(Clock, "/clock")
+        diag = DiagnosticsWatch(graph, f"{ns}/mode_switcher")
+        assert graph.spin_until(lambda: graph.matched() or not proc.running(), START_TIMEOUT) and proc.running(), proc.output()
+        graph.spin_for(0.5)
+        timeout_steps = round(load_params().safety.watchdog_timeout * 1e9 / PERIOD_NS)
+        for k in range(STEPS):
+            t_ns = k * PERIOD_NS
+            clock.publish(_clock(t_ns))
+            if not SILENT_FROM <= k < SILENT_TO:
+                pub_range.publish(range_msg(2.0, t_ns))
+            pub_imu.publish(imu_msg(_q(t_ns / 1e9), t_ns))
+            if SILENT_FROM <= k <= SILENT_FROM + timeout_steps:
+                graph.spin_for(0.05)  # these resolve once the range has been silent for the timeout
+                continue
+            assert graph.spin_until(lambda t_ns=t_ns: t_ns in stamps or not proc.running(), 5.0), f"no gait_mode at step {k}"
+        graph.spin_for(0.3)
+        assert stamps == [k * PERIOD_NS for k in range(STEPS)]  # every step once, in order: none waited 30 s
+        assert diag.latest.get("safe_state") == "false" and diag.latest.get("watchdog_trips") == "0"  # no fault: a fallback
     finally:
         proc.stop()

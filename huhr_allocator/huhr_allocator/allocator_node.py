@@ -84,12 +84,12 @@ class AllocatorNode(ControllerNode):
         return msgs.joint_reading(msg, max_velocity=msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
     def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
-        """The last thrust command again, stamped t (nothing before the first)."""
-        if self._last is None:
-            return False
-        self._last.header.stamp = msgs.time_from_ns(t_ns)
-        self.pub.publish(self._last)
-        return True
+        """The last thrust command again, stamped t (nothing before the first), within the
+        thrust limit in force now (it may have been lowered meanwhile)."""
+        if self._last is not None:
+            limit = self.params.thrusters.limit
+            self._last.thrust = np.clip(np.asarray(self._last.thrust), -limit, limit)
+        return self.republish_last(self.pub, self._last, t_ns)
 
     def _step(self, joined: Joined) -> bool:
         v = joined.values

@@ -11,7 +11,9 @@ rejected (NaN) range also gives None for that step. The planes come from the sce
 
 Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): while ``imu`` is silent each step,
 also from a /clock tick, publishes the last gait mode again (the plane assignment holds; c1/c2
-are not evaluated). /diagnostics is ERROR meanwhile.
+are not evaluated). /diagnostics is ERROR meanwhile. A silent ``wall_distance`` (publisher
+there, no samples for the timeout) is treated as no range sensor: c1 falls back to the pitch
+rise, and the step does not wait for it.
 
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
   subscribes  imu (sensor_msgs/Imu), wall_distance (sensor_msgs/Range, +inf: nothing ahead), /clock
@@ -57,7 +59,7 @@ class ModeSwitcherNode(ControllerNode):
             self.sub_range = self.subscribe(Range, "wall_distance", self.input("wall_distance", msgs.range_distance), qos.CONTROL)
             others, optional = ["wall_distance"], {"wall_distance": lambda _t: self.sub_range.get_publisher_count() > 0}
         self.join = self.make_join("imu", others, optional=optional, on_time_reset=self._on_time_reset)
-        self.setup_watchdog(["imu"])
+        self.setup_watchdog(["imu"], optional=["wall_distance"] if self.use_range else [])  # a silent range: the fallback
         self._last: GaitMode | None = None
         self.get_logger().info(
             f"scenario {self.scenario.name!r} ({len(self.scenario.planes)} planes), "
@@ -74,11 +76,7 @@ class ModeSwitcherNode(ControllerNode):
 
     def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
         """The last gait mode again, stamped t (nothing before the first)."""
-        if self._last is None:
-            return False
-        self._last.header.stamp = msgs.time_from_ns(t_ns)
-        self.pub.publish(self._last)
-        return True
+        return self.republish_last(self.pub, self._last, t_ns)
 
     def _step(self, joined: Joined) -> bool:
         t = msgs.seconds(joined.stamp_ns)

@@ -86,6 +86,8 @@ TIMING_WINDOW = 2000
 LATENCY_PENDING = 256
 """Published steps whose commands are still matched to their publish time (older ones are dropped)."""
 COMMAND_TOPICS = ("hip_efforts", "thrust")
+RUNTIME_RANGES = {"lockstep_timeout": (0.001, 600.0), "min_step_wall": (0.0, 600.0), "pause_at": (-1.0, 1.0e9)}
+"""The parameters that may be set while running, and their ranges (s)."""
 
 QOS_RELIABLE_10 = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
@@ -111,6 +113,7 @@ class BridgeConfig:
     latency_log: str = ""
     fault_lockstep_timeout: float = 0.2
     min_step_wall: float = 0.0
+    pause_at: float = -1.0
 
 
 def _float_range(lo: float, hi: float) -> list[FloatingPointRange]:
@@ -252,6 +255,7 @@ def declare_and_read(node: Node) -> BridgeConfig:
         latency_log=str(values["latency_log"]),
         fault_lockstep_timeout=float(values["fault_lockstep_timeout"]),
         min_step_wall=float(values["min_step_wall"]),
+        pause_at=float(values["pause_at"]),
     )
 
 
@@ -330,6 +334,7 @@ class SimBridge(Node):
         self.sim = HuhrSim.from_scenario(params, scenario, seed=cfg.seed, current=cfg.current)
         self.scenario = scenario
         self.hold = CommandHold(params)
+        self._pause_at_ns = round(cfg.pause_at * 1e9) if cfg.pause_at >= 0 else None
         self.add_on_set_parameters_callback(self._on_set_parameters)
         try:
             self._period_ns = convert.period_ns(self.sim.control_period)
@@ -358,22 +363,21 @@ class SimBridge(Node):
         )
 
     def _on_set_parameters(self, params: list[Any]) -> Any:
-        """Only lockstep_timeout and min_step_wall may change while running (the others are read-only)."""
+        """Only lockstep_timeout, min_step_wall and pause_at may change while running (the others are read-only)."""
         from dataclasses import replace
 
         from rcl_interfaces.msg import SetParametersResult
 
         changes = {}
-        for p in params:
-            if p.name == "pause_at":
-                if isinstance(p.value, bool) or not isinstance(p.value, float) or not -1.0 <= p.value <= 1.0e9:
-                    return SetParametersResult(successful=False, reason=f"pause_at must be a float in [-1, 1e9] s, got {p.value!r}")
-                self._pause_at_ns = round(p.value * 1e9) if p.value >= 0 else None
-            if p.name in ("lockstep_timeout", "min_step_wall"):
-                value, lo = p.value, (0.001 if p.name == "lockstep_timeout" else 0.0)
-                if isinstance(value, bool) or not isinstance(value, float) or not lo <= value <= 600.0:
-                    return SetParametersResult(successful=False, reason=f"{p.name} must be a float in [{lo:g}, 600] s, got {value!r}")
-                changes[p.name] = value
+        for p in params:  # check them all first: a request that fails changes nothing
+            if p.name in RUNTIME_RANGES:
+                lo, hi = RUNTIME_RANGES[p.name]
+                if isinstance(p.value, bool) or not isinstance(p.value, float) or not lo <= p.value <= hi:
+                    return SetParametersResult(successful=False, reason=f"{p.name} must be a float in [{lo:g}, {hi:g}] s, got {p.value!r}")
+                changes[p.name] = p.value
+        if "pause_at" in changes:
+            value = changes.pop("pause_at")
+            self._pause_at_ns = round(value * 1e9) if value >= 0 else None
         if changes:
             self.cfg = replace(self.cfg, **changes)
             self._restart_wait = True
@@ -488,8 +492,9 @@ class SimBridge(Node):
             self._pub_imu.publish(imu)
         if not (faults and self.scenario.dropped("joint_states", t)):
             self._pub_joints.publish(convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts))
+        reading = sim.wall_distance()  # read (and its noise drawn) even when dropped: the noise stream is that of a run without it
         if not (faults and self.scenario.dropped("wall_distance", t)):
-            self._pub_range.publish(convert.range_msg(sim.wall_distance(), stamp))
+            self._pub_range.publish(convert.range_msg(reading, stamp))
         # evaluation only, noise-free (no draw from the noise generator): built only when someone listens
         if self._pub_truth.get_subscription_count():
             self._pub_truth.publish(convert.odometry_msg(sim.ground_truth(), stamp))
@@ -529,7 +534,7 @@ class SimBridge(Node):
             joints = self.sim.joints()
             efforts = hold.efforts(t_ns, efforts, joints.position, joints.velocity)
             self.counters.legs_held_steps += 1
-        if hold.silence_ns("thrust", t_ns) > hold.timeout_ns:
+        if hold.holding_thrust(t_ns):
             thrust = hold.thrust(t_ns, thrust)
             self.counters.thrust_held_steps += 1
         t0 = time.perf_counter()
@@ -588,7 +593,7 @@ class SimBridge(Node):
         level = DiagnosticStatus.WARN if bad > self._diag_bad_seen else DiagnosticStatus.OK
         self._diag_bad_seen = bad
         legs_held, thrust_scale = self.hold.holding_legs(self.t_ns), self.hold.thrust_scale(self.t_ns)
-        thrust_held = self.hold.silence_ns("thrust", self.t_ns) > self.hold.timeout_ns
+        thrust_held = self.hold.holding_thrust(self.t_ns)
         if legs_held or thrust_held:
             level = DiagnosticStatus.ERROR
             message = "commands silent: " + ", ".join(

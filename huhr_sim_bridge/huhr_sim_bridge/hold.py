@@ -62,6 +62,10 @@ class CommandHold:
             self.hold_q = np.array(q, dtype=float)
         return pd_torque(self.hold_q, np.zeros_like(self.hold_q), q, dq, self.kp, self.kd, self.effort_limit)
 
+    def holding_thrust(self, t_ns: int) -> bool:
+        """The thrust command has been silent for more than the timeout (held, ramping or zero)."""
+        return self.silence_ns("thrust", t_ns) > self.timeout_ns
+
     def thrust_scale(self, t_ns: int) -> float:
         """Factor on the last thrust command at ``t_ns``: 1, then the ramp down, then 0."""
         into_ramp = self.silence_ns("thrust", t_ns) - self.timeout_ns - self.hold_ns

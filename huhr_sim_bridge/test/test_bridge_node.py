@@ -327,6 +327,49 @@ def test_pause_holds_the_sim_and_resume_continues(lockstep) -> None:
     assert ctl.count("lockstep_timeouts") == timeouts, "a pause was counted as a lockstep timeout"
 
 
+def _set(ctl, **values):
+    """SetParameters on the bridge; the list of results."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    client = ctl.node.create_client(SetParameters, "sim_bridge/set_parameters")
+    assert ctl.graph.spin_until(client.service_is_ready, 10.0)
+    request = SetParameters.Request(parameters=[
+        Parameter(name=k, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=float(v))) for k, v in values.items()])
+    future = client.call_async(request)
+    assert ctl.graph.spin_until(future.done, 10.0)
+    ctl.node.destroy_client(client)
+    return future.result().results
+
+
+def test_pause_at_pauses_at_the_last_step_before_it_and_pacing_holds_each_step(lockstep) -> None:
+    ctl, bridge = lockstep
+    now = ctl.joint_stamps[-1]
+    target = now + 15 * PERIOD_NS + PERIOD_NS // 2  # between two steps
+    [r] = _set(ctl, pause_at=target / 1e9)
+    assert r.successful, r.reason
+    assert ctl.graph.spin_until(lambda: ctl.diag().get("paused") == "true", 10.0), bridge.output()
+    ctl.graph.spin_for(3 * LOCKSTEP_TIMEOUT)
+    last = ctl.joint_stamps[-1]
+    assert last < target <= last + PERIOD_NS, (last, target)  # exactly the last step before pause_at
+    assert ctl.call("resume").success and ctl.wait_steps(5)
+    # out of range: refused with the reason, and nothing scheduled
+    [r] = _set(ctl, pause_at=1e12)
+    assert not r.successful and "pause_at" in r.reason
+    assert not _set(ctl, min_step_wall=-1.0)[0].successful and not _set(ctl, lockstep_timeout=0.0)[0].successful
+    assert ctl.wait_steps(10) and ctl.graph.spin_until(lambda: ctl.diag().get("paused") == "false", 5.0)
+    assert ctl.wait_steps(10) and ctl.diag().get("paused") == "false", "paused by a refused pause_at"
+    assert float(ctl.diag()["lockstep_timeout"]) == LOCKSTEP_TIMEOUT
+    # min_step_wall: each step takes at least that long even when its commands are in
+    [r] = _set(ctl, min_step_wall=0.1)
+    assert r.successful
+    n, t0 = len(ctl.joint_stamps), time.monotonic()
+    assert ctl.wait_steps(10, timeout=10.0)
+    assert time.monotonic() - t0 >= 0.9
+    assert _set(ctl, min_step_wall=0.0)[0].successful
+    assert_one_period_per_step(ctl.joint_stamps[n - 1:])
+
+
 def test_e_reset_returns_time_to_zero(lockstep) -> None:
     ctl, bridge = lockstep
     first = ctl.truth[0]

@@ -12,14 +12,15 @@ ROS 2 launch is not on PyPI, so this is a small supervisor (huhr_ros.processes).
    tqdm progress bar. For each command the bridge pauses by itself (its ``pause_at``) at the
    last step before the command's time; the command goes out between that step and the next,
    so it is in force from the first step at or after its time, in every run alike;
-5. supervises: a controller node or the recorder that dies is started again
+5. supervises: the cpg, hip_pd or allocator node or the recorder that dies is started again
    (huhr_bringup.restarts: at most 3 times, after 0.5, 1, 2 s), with its log in
    ``OUT/logs/<name>.<n>.log``. While it is down the bridge steps every FAULT_STEP_WALL wall
    seconds (its ``lockstep_timeout`` and ``min_step_wall``), so that sim time goes on at a
    steady pace, 0.1x real time, under the command-silence rule and the other nodes' watchdogs; a restarted cpg node resumes from the last
    ``cpg_state``/``hip_targets`` (huhr_core.resume); a restarted recorder writes ``OUT/bag.<n>``.
    A scenario's ``faults: - {kill: NAME, at: S}`` sends that process SIGKILL at sim time S;
-   ``OUT/faults.json`` lists the kills and restarts;
+   ``OUT/faults.json`` lists the kills and restarts. The mode_switcher is not restarted: it would
+   start again on the floor (it has no resume state yet), so its death ends the run;
 6. stops everything with SIGINT and exits non-zero, naming the process, if the bridge died or a
    process used up its restarts.
 
@@ -33,7 +34,6 @@ reads the scenario from there).
 from __future__ import annotations
 
 import importlib.util
-import math
 import os
 import random
 import re
@@ -78,8 +78,10 @@ FAULT_STEP_WALL = 0.2
 """... and while a node is down: the bridge steps every 0.2 wall seconds, with what commands came
 (the command-silence rule for the others) and the other nodes' safe outputs: sim time runs at a
 steady 0.1x real time, whether the safe outputs come at once or not at all."""
-OUTPUTS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
+OUTPUTS = {"cpg": "targets", "allocator": "thrust"}
 """The collected topic that shows a restarted node is back (hip_pd and the recorder: diagnostics)."""
+RESTARTABLE = ("cpg", "hip_pd", "allocator", "recorder")
+"""What the supervisor restarts (the mode_switcher has no resume state; the bridge is the robot)."""
 JOIN_TIMEOUT_S = 30.0
 """The nodes' join_timeout here: in lockstep (and in ``huhr replay``) every exactly stamped input
 does come, however loaded the machine; the default 1 s would drop a step whose input is late."""
@@ -183,6 +185,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     recorder_diag = DiagnosticsWatch(graph, f"{namespace}/recorder")
     yaw_pub = graph.publisher(Float64, f"{namespace}/desired_yaw")
     procs: dict[str, Any] = {}
+    supervisor: _Supervisor | None = None
     try:
         procs["sim_bridge"] = NodeProcess("huhr_sim_bridge.bridge_node", logs / "sim_bridge.log", namespace, {
             **common, "mode": "lockstep", "duration": float(scenario.duration), "seed": scenario.seed,
@@ -206,14 +209,14 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
             raise RunError("the stack did not connect within %.0f s (see logs/)" % START_TIMEOUT)
         _raise_if_dead(procs)
         graph.spin_for(1.0)
+        commands = list(scenario.yaw_commands)
+        supervisor = _Supervisor(graph, procs, data, diags, recorder_diag, out, logs, namespace, common, env, scenario)
+        if commands:  # before the reset, so that even a command in the first steps lands exactly
+            supervisor.set_bridge(pause_at=float(commands[0][0]))
         for d in data.values():
             d.clear()  # (the step 0 before the reset)
         if not _call(graph, reset):
             raise RunError("sim_bridge: reset failed")
-        commands = list(scenario.yaw_commands)
-        supervisor = _Supervisor(graph, procs, data, diags, recorder_diag, out, logs, namespace, common, env, scenario)
-        if commands:
-            supervisor.set_bridge(pause_at=float(commands[0][0]))
         period_ns = round(params.control.period * 1e9)
         started = time.monotonic()
         # a bar on a terminal; in a log (CI) a line every 10 s
@@ -224,8 +227,10 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
             now = max(data["truth"], default=0) / 1e9
             supervisor.check(now)
             if commands and max(data["truth"], default=0) + period_ns >= round(commands[0][0] * 1e9):  # paused there (pause_at)
-                _quiesce(graph, _pause(graph, pause), data, recorder_diag if recording else None, namespace)
+                _quiesce(graph, _pause(graph, pause), data, recorder_diag if recording else None, namespace,
+                         supervisor.recorder_missed)
                 yaw_pub.publish(Float64(data=float(commands[0][1])))
+                supervisor.last_yaw = float(commands[0][1])
                 graph.spin_until(lambda: abs(float(diags["cpg"].latest.get("desired_yaw", "nan")) - commands[0][1]) < 1e-9, 5.0)
                 commands.pop(0)
                 if commands:
@@ -235,18 +240,16 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
         wall = time.monotonic() - started
         bar.close()
         graph.spin_for(1.0)
-        supervisor.write()
         rc = procs["sim_bridge"].proc.returncode
         if rc != 0:
             raise RunError(f"sim_bridge: exited with status {rc} (see logs/sim_bridge.log)")
     finally:
+        if supervisor is not None:
+            supervisor.write()  # also when the run fails: what was killed and restarted
         codes = {name: p.stop() for name, p in procs.items()}
         graph.close()
-    for name, c in list(codes.items()):
-        if name in procs and name != "sim_bridge" and c == -9 and any(
-                e.process == name and e.killed_by_scenario for e in supervisor.policy.events):
-            del codes[name]  # killed by the scenario right at the end
-    failed = {n: c for n, c in codes.items() if c not in (0, -2, 130)}
+    killed_last = supervisor.pending_kills() if supervisor is not None else set()  # killed by the scenario, not yet restarted
+    failed = {n: c for n, c in codes.items() if c not in (0, -2, 130) and not (c == -9 and n in killed_last)}
     if failed:
         raise RunError("; ".join(f"{n}: exited with status {c} (see logs/{n}.log)" for n, c in failed.items()))
     run = _arrays(data, scenario)
@@ -271,8 +274,13 @@ def start_controllers(logs: Path, namespace: str, params: Mapping[str, Any], env
     with ``join_timeout`` = JOIN_TIMEOUT_S and ``diagnostics_period`` = 0.2 s unless ``params`` sets them."""
     from huhr_ros.processes import NodeProcess
 
-    params = {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": 0.2, **params}
+    params = controller_params(params)
     return {name: NodeProcess(module, logs / f"{name}.log", namespace, params, env) for name, module in NODES.items()}
+
+
+def controller_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    """The parameters huhr run gives every controller node: ``params`` over JOIN_TIMEOUT_S and a 0.2 s diagnostics period."""
+    return {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": 0.2, **params}
 
 
 def connected(graph: Any, diags: Mapping[str, Any], namespace: str, expected: Mapping[str, int],
@@ -294,15 +302,17 @@ def _pause(graph: Any, client: Any) -> int | None:
     return round(float(found.group(1)) * 1e9) if found else None
 
 
-def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]], recorder: Any, namespace: str) -> None:
+def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]], recorder: Any, namespace: str,
+             recorder_missed: int = 0) -> None:
     """With the bridge paused at step ``paused_at`` (ns): wait until the controllers have answered it (its
     thrust is in) and the recorder has taken every thrust message so far, so that an operator
     command sent now lands between two steps, in the run and in the bag (its log time is that step's
-    sim time), and ``huhr replay`` can send it at the same point."""
+    sim time), and ``huhr replay`` can send it at the same point. ``recorder_missed``: thrust
+    messages a restarted recorder cannot have (sent before it subscribed)."""
     last = paused_at if paused_at is not None else max(data["truth"], default=0)
     graph.spin_until(lambda: max(data["thrust"], default=-1) >= last, 5.0)
     if recorder is not None:
-        graph.spin_until(lambda: recorder.count(f"{namespace}/thrust") >= len(data["thrust"]), 5.0)
+        graph.spin_until(lambda: recorder.count(f"{namespace}/thrust") >= len(data["thrust"]) - recorder_missed, 5.0)
 
 
 def _start_recorder(out: Path, logs: Path, namespace: str, env: Mapping[str, str], attempt: int = 0) -> Any:
@@ -332,6 +342,9 @@ class _Supervisor:
         self.old: list[Any] = []
         self._by_scenario: set[str] = set()
         self._set_params = None
+        self.last_yaw = scenario.desired_yaw
+        """The operator's yaw in force: what a restarted cpg node resumes with."""
+        self.recorder_missed = 0
 
     def check(self, now: float) -> None:
         import signal
@@ -346,9 +359,12 @@ class _Supervisor:
                 self.killed.append({"process": f.target, "at": f.at, "sim_time": now})
                 print(f"  huhr run: t = {now:.2f} s: killed {f.target} (SIGKILL), as the scenario says", flush=True)
         for name, p in list(self.procs.items()):
-            if name == "sim_bridge" or p.running() or name in self.down:
+            if name == "sim_bridge" or p.running():
                 continue
-            self._restart(name, p, now)
+            if name not in RESTARTABLE:
+                raise RunError(f"{name}: died with status {p.proc.returncode} at t = {now:.2f} s (see logs/{name}.log); it is not "
+                               "restarted: it would start again on the floor (it has no resume state)")
+            self._restart(name, p, now)  # also when it died again before it was back: that counts as another try
         for name, event in list(self.down.items()):
             back = self._back_at(name, event)
             if back is not None:
@@ -356,8 +372,14 @@ class _Supervisor:
                 print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
                       f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
                 del self.down[name]
+                if name == "recorder":
+                    self.recorder_missed = len(self.data["thrust"])
                 if name != "recorder" and not set(self.down) - {"recorder"}:
                     self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
+
+    def pending_kills(self) -> set[str]:
+        """Processes the scenario killed that have not been restarted yet (the run ended first)."""
+        return set(self._by_scenario)
 
     def _restart(self, name: str, p: Any, now: float) -> None:
         status = p.proc.returncode
@@ -381,25 +403,27 @@ class _Supervisor:
         else:
             from huhr_ros.processes import NodeProcess
 
-            params = {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": 0.2, **self.common}
-            if name == "cpg":
-                params["resume_from"] = self._resume_file(event.attempt)
+            params = controller_params(self.common)
+            resume_file = self._resume_file(event.attempt) if name == "cpg" else None
+            if resume_file is not None:
+                params["resume_from"] = resume_file
             self.diags[name].latest = {}
             self.procs[name] = NodeProcess(NODES[name], self.logs / f"{name}.{event.attempt}.log", self.namespace, params, self.env)
         self.down[name] = event
 
-    def _resume_file(self, attempt: int) -> str:
-        """The last cpg_state and hip_targets of one stamp, and the desired yaw, for the cpg node (huhr_core.resume)."""
+    def _resume_file(self, attempt: int) -> str | None:
+        """The last cpg_state and hip_targets of one stamp, and the operator's yaw in force, for the
+        cpg node (huhr_core.resume); None when it died before its first output (it starts afresh)."""
         from huhr_core import resume
 
         full = self.data["cpg_full"]
-        stamp = max(set(full) & set(self.data["targets_full"]))
-        state, targets = full[stamp], self.data["targets_full"][stamp]
+        stamps = set(full) & set(self.data["targets_full"])
+        if not stamps:
+            print("  huhr run: the cpg node died before its first output: it starts afresh", flush=True)
+            return None
+        stamp = max(stamps)
         path = self.logs / f"cpg_resume.{attempt}.yaml"
-        yaw = float(self.diags["cpg"].latest.get("desired_yaw", "nan"))  # the value the dead node had in use
-        if not math.isfinite(yaw):
-            yaw = self.scenario.desired_yaw_at(stamp / 1e9)
-        resume.write(path, stamp, yaw, {**state, **targets})
+        resume.write(path, stamp, self.last_yaw, {**full[stamp], **self.data["targets_full"][stamp]})
         return str(path)
 
     def _back_at(self, name: str, event: Any) -> float | None:
@@ -407,9 +431,8 @@ class _Supervisor:
         if name in OUTPUTS:
             later = [s for s in self.data[OUTPUTS[name]] if s > died_ns]
             return min(later) / 1e9 if later else None
-        if name == "recorder":  # back once it records the commands again (its diagnostics come at 1 Hz)
-            infos = self.graph.node.get_subscriptions_info_by_topic(f"{self.namespace}/thrust")
-            back = any(i.node_name == "recorder" for i in infos)
+        if name == "recorder":  # back once the new one reports (1 Hz): a killed one's endpoints linger in the graph
+            back = bool(self.recorder_diag.latest)
         else:
             back = bool(self.diags[name].latest) and self.diags[name].count("steps") > 0
         return max(self.data["truth"], default=0) / 1e9 if back else None

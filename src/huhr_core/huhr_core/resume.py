@@ -62,6 +62,8 @@ def load(path: str | os.PathLike[str]) -> ResumeState:
         doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ResumeError(source, "<file>", "cannot be read: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ResumeError(source, "<file>", f"cannot be read: {exc.strerror if isinstance(exc, OSError) else exc}") from None
     except yaml.YAMLError as exc:
         raise ResumeError(source, "<file>", yaml_problem(exc)) from None
     if not isinstance(doc, dict):

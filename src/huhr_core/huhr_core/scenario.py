@@ -16,7 +16,7 @@ coefficient ``mu``. It also gives:
     faults:       [{drop, at, duration} | {kill, at}]  fault injection (issue 6):
                   ``drop: imu`` (or joint_states, wall_distance): the sim bridge publishes none of
                   that sensor for ``duration`` sim seconds from ``at``; ``kill: allocator`` (or
-                  mode_switcher, cpg, hip_pd, recorder): ``huhr run`` sends that process SIGKILL
+                  cpg, hip_pd, recorder): ``huhr run`` sends that process SIGKILL
                   once sim time reaches ``at`` (and its supervisor restarts it)
 """
 
@@ -45,8 +45,8 @@ class Plane:
 
 DROPPABLE = ("imu", "joint_states", "wall_distance")
 """Sensor topics a scenario may silence (``faults: - {drop: ...}``)."""
-KILLABLE = ("mode_switcher", "cpg", "hip_pd", "allocator", "recorder")
-"""Processes of ``huhr run`` a scenario may kill (``faults: - {kill: ...}``)."""
+KILLABLE = ("cpg", "hip_pd", "allocator", "recorder")
+"""Processes of ``huhr run`` a scenario may kill (``faults: - {kill: ...}``): those it restarts."""
 
 
 @dataclass(frozen=True)
@@ -60,8 +60,9 @@ class Fault:
     duration: float = 0.0
 
     def covers(self, t: float) -> bool:
-        """A drop in force at sim time t."""
-        return self.kind == "drop" and self.at <= t < self.at + self.duration
+        """A drop in force at sim time t (compared in integer ns: 0.1 + 0.2 drops the steps it should)."""
+        t_ns, at_ns = round(t * 1e9), round(self.at * 1e9)
+        return self.kind == "drop" and at_ns <= t_ns < at_ns + round(self.duration * 1e9)
 
 
 @dataclass(frozen=True)

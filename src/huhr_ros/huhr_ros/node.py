@@ -39,7 +39,7 @@ from huhr_core.errors import HuhrError
 from huhr_core.params import Params
 from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
-from huhr_ros.msgs import stamp_ns
+from huhr_ros.msgs import stamp_ns, time_from_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
 from huhr_ros.sync import Joined, StampJoin
 from huhr_ros.watchdog import Watchdog
@@ -108,7 +108,13 @@ class ControllerNode(Node, metaclass=ABCMeta):
 
     def setup_common(self, inputs: Sequence[str], on_params: Callable[[Params], None] | None = None) -> None:
         """Robot parameters, join parameters and diagnostics (``inputs``: the rejection counters)."""
-        self.robot = RobotParameters(self, on_change=on_params)
+        def changed(params: Params) -> None:
+            if self.watchdog is not None:  # safety.watchdog_timeout may be set while running
+                self.watchdog.timeout_ns = round(params.safety.watchdog_timeout * 1e9)
+            if on_params is not None:
+                on_params(params)
+
+        self.robot = RobotParameters(self, on_change=changed)
         self.tolerance_s = float(declare_node_parameter(
             self, "stamp_tolerance", DEFAULT_TOLERANCE_S,
             "join an input whose stamp lies within this of the step's, when no exactly stamped one comes", unit="s", lo=0.0, hi=10.0))
@@ -121,13 +127,15 @@ class ControllerNode(Node, metaclass=ABCMeta):
             lo=0.01, hi=3600.0))
         self.diag = Diagnostics(self, inputs, period)
 
-    def setup_watchdog(self, watched: Sequence[str]) -> None:
-        """Watch ``watched`` (inputs of the join, or topics of :meth:`watch_only`) on sim time."""
+    def setup_watchdog(self, watched: Sequence[str], optional: Sequence[str] = ()) -> None:
+        """Watch ``watched`` (inputs of the join, or topics of :meth:`watch_only`) on sim time;
+        ``optional`` inputs are tracked too, so that the join does not wait for them when silent,
+        but their silence is no fault (the range sensor)."""
         from rosgraph_msgs.msg import Clock as ClockMsg
 
         from huhr_ros import qos
 
-        self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9))
+        self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9), optional)
         self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.CONTROL)
         assert self.diag is not None
         self.diag.extra.update({"safe_state": False, "silent_inputs": "", "safe_steps": 0, "watchdog_trips": 0})
@@ -144,7 +152,20 @@ class ControllerNode(Node, metaclass=ABCMeta):
         return sub
 
     def _silent(self, name: str, t: int) -> bool:
-        return self.watchdog is not None and name in self.watchdog.silent_at(t)
+        """For the join: do not wait for ``name`` at step t if it is silent at t, or silent as of the
+        newest time the node knows (a step queued before the silence was judged must not wait
+        for a sample that is not coming, nor hold up the steps behind it)."""
+        wd = self.watchdog
+        return wd is not None and (name in wd.silent_at(t) or name in wd.silent_at(wd.latest_ns))
+
+    def republish_last(self, pub: Any, last: Any, t_ns: int) -> bool:
+        """Safe output of a node that holds its last command: ``last`` again, stamped t (nothing
+        before the first)."""
+        if last is None:
+            return False
+        last.header.stamp = time_from_ns(t_ns)
+        pub.publish(last)
+        return True
 
     def _plausible(self, t: int) -> bool:
         now = self.get_clock().now().nanoseconds
@@ -155,24 +176,25 @@ class ControllerNode(Node, metaclass=ABCMeta):
         if a watched input is silent."""
         wd = self.watchdog
         t = stamp_ns(msg.clock)
-        wd.tick(t)
-        if t < self._last_out_ns:
+        if wd.tick(t):
             self._last_out_ns = -1  # sim time went back
         for join in self._joins:
             self._compute(join.expire_older_than(t - wd.timeout_ns))
-        silent = wd.silent_at(t)
+        silent = wd.faults_at(t)
         if silent and self.safe_on_tick and t > self._last_out_ns:
             self._note_safety(t, silent)
             self._publish_step(t, lambda: self.safe_step(t, None))
         self._poll_joins()
 
     def _note_safety(self, t: int, silent: tuple[str, ...]) -> None:
-        if not silent and not self.watchdog.silent:
+        if not silent and not self.watchdog.silent and not self.diag.error:
             return  # the normal path: nothing to note
         change = self.watchdog.note(t, silent)
         d = self.diag
         d.extra.update({"safe_state": bool(silent), "silent_inputs": ",".join(silent), "safe_steps": self.watchdog.safe_steps,
                         "watchdog_trips": self.watchdog.trips})
+        if not silent:
+            d.error = ""
         if change is None:
             return
         timeout = self.params.safety.watchdog_timeout
@@ -202,8 +224,13 @@ class ControllerNode(Node, metaclass=ABCMeta):
     def make_join(self, primary: str, others: Sequence[str], optional: Mapping[str, Callable[[int], bool]] | None = None,
                   on_time_reset: Callable[[], None] | None = None) -> StampJoin:
         """A StampJoin with this node's tolerance and timeout, polled by a wall timer."""
+        def time_reset() -> None:
+            self._last_out_ns = -1
+            if on_time_reset is not None:
+                on_time_reset()
+
         join = StampJoin(primary, others, tolerance_ns=round(self.tolerance_s * 1e9), timeout_s=self.join_timeout_s,
-                         optional=optional, on_time_reset=on_time_reset, silent=self._silent)
+                         optional=optional, on_time_reset=time_reset, silent=self._silent)
         self._joins.append(join)
         assert self.diag is not None
         self.diag.join_stats.append(join.stats)
@@ -247,9 +274,11 @@ class ControllerNode(Node, metaclass=ABCMeta):
     def _compute(self, steps: list[Any]) -> None:
         for joined in steps:
             t = joined.stamp_ns
-            if t == self._last_out_ns:
-                continue  # published already (the safe output, from the /clock tick)
-            silent = self.watchdog.silent_at(t) if self.watchdog is not None else ()
+            if t <= self._last_out_ns:
+                continue  # published already (the safe output, from a /clock tick), or older than that
+            silent = self.watchdog.faults_at(t) if self.watchdog is not None else ()
+            if self.watchdog is not None and not silent:  # a required input the join gave up on: safe too
+                silent = tuple(n for n in self.watchdog.required if joined.values.get(n, 0) is None)
             if self.watchdog is not None:
                 self._note_safety(t, silent)
             if silent:

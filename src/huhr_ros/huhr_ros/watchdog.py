@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 KEEP = 8
 """Newest stamps kept per input (a few steps are enough to answer for any step in flight)."""
+RESET_NS = 1_000_000_000
+"""A /clock tick this far back (or back to 0) is a reset; a sample this far behind is stray."""
 
 
 @dataclass(frozen=True)
@@ -35,10 +37,13 @@ class Change:
 class Watchdog:
     """Silence of named inputs on their header stamps (integer ns)."""
 
-    def __init__(self, names: Iterable[str], timeout_ns: int) -> None:
+    def __init__(self, names: Iterable[str], timeout_ns: int, optional: Iterable[str] = ()) -> None:
+        """``names``: the inputs whose silence puts the node in its safe state; ``optional``: also
+        tracked (the join need not wait for them when silent), but their silence is no fault."""
         if timeout_ns <= 0:
             raise ValueError(f"timeout_ns must be > 0, got {timeout_ns}")
-        self.names = tuple(names)
+        self.required = tuple(names)
+        self.names = (*self.required, *(n for n in optional if n not in self.required))
         self.timeout_ns = int(timeout_ns)
         self._stamps: dict[str, deque[int]] = {n: deque(maxlen=KEEP) for n in self.names}
         self._latest_ns: int | None = None
@@ -48,8 +53,11 @@ class Watchdog:
         self.safe_steps = 0
 
     def seen(self, name: str, t_ns: int) -> None:
-        """A valid sample of ``name`` stamped ``t_ns``."""
-        self._time(t_ns)
+        """A valid sample of ``name`` stamped ``t_ns``. One much older than the newest stamp (a
+        stray or unstamped message) is ignored: only a /clock tick (:meth:`tick`) restarts."""
+        if self._latest_ns is not None and t_ns < self._latest_ns - RESET_NS:
+            return
+        self._latest_ns = max(self._latest_ns or 0, int(t_ns))
         buf = self._stamps[name]
         if not buf or t_ns > buf[-1]:
             buf.append(int(t_ns))
@@ -58,30 +66,39 @@ class Watchdog:
             buf.clear()
             buf.extend(items)
 
-    def _time(self, t_ns: int) -> None:
-        if self._latest_ns is not None and t_ns < self._latest_ns - 1_000_000_000 or (t_ns == 0 and (self._latest_ns or 0) > 0):
-            self.restart()  # sim time went back (a reset): start over
-        self._latest_ns = max(self._latest_ns or 0, int(t_ns))
-
     def restart(self) -> None:
-        """Forget everything (sim time went back)."""
+        """Forget the stamps (sim time went back). ``silent`` stays, so that the next
+        :meth:`note` reports the way back to normal."""
         for buf in self._stamps.values():
             buf.clear()
         self._latest_ns = None
-        self.silent = ()
 
-    def tick(self, t_ns: int) -> None:
-        """A /clock tick: time goes on even when no input comes."""
-        self._time(t_ns)
+    def tick(self, t_ns: int) -> bool:
+        """A /clock tick: time goes on even when no input comes. True when sim time went back
+        (to 0, or by more than 1 s: a reset) and the watchdog started over."""
+        back = self._latest_ns is not None and (t_ns < self._latest_ns - RESET_NS or (t_ns == 0 and self._latest_ns > 0))
+        if back:
+            self.restart()
+        self._latest_ns = max(self._latest_ns or 0, int(t_ns))
+        return back
 
     def silent_at(self, t_ns: int) -> tuple[str, ...]:
-        """The watched inputs with no sample stamped in [t - timeout, t)."""
+        """The tracked inputs (required and optional) with no sample stamped in [t - timeout, t)."""
         out = []
         for name in self.names:
             newest = next((s for s in reversed(self._stamps[name]) if s < t_ns), None)
             if newest is not None and t_ns - newest > self.timeout_ns:  # None: not seen before t, not judged
                 out.append(name)
         return tuple(out)
+
+    @property
+    def latest_ns(self) -> int:
+        """The newest sim time seen (tick or sample); 0 before any."""
+        return self._latest_ns or 0
+
+    def faults_at(self, t_ns: int) -> tuple[str, ...]:
+        """The required inputs silent at step t: non-empty means the safe output."""
+        return tuple(n for n in self.silent_at(t_ns) if n in self.required)
 
     def note(self, t_ns: int, silent: tuple[str, ...]) -> Change | None:
         """Record the decision for step ``t_ns``; the transition, if it is one."""

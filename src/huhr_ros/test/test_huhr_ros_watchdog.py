@@ -46,10 +46,30 @@ def test_time_going_back_starts_over() -> None:
     wd = Watchdog(["imu"], TIMEOUT)
     wd.seen("imu", 5_000 * MS)
     assert wd.silent_at(6_000 * MS) == ("imu",)
-    wd.tick(0)  # a reset: sim time back to 0
+    assert not wd.tick(6_000 * MS)
+    assert wd.tick(0)  # a reset: sim time back to 0
     assert wd.silent_at(6_000 * MS) == ()
     wd.seen("imu", 0)
     assert wd.silent_at(20 * MS) == ()
+
+
+def test_a_stray_old_sample_neither_resets_nor_refreshes() -> None:
+    wd = Watchdog(["imu", "joint_states"], TIMEOUT)
+    for k in range(100):
+        wd.seen("imu", 20 * MS * k)
+        wd.seen("joint_states", 20 * MS * k)
+    wd.seen("imu", 0)  # an unstamped message: ignored
+    assert wd.silent_at(2_000 * MS) == ()
+    assert wd.silent_at(2_200 * MS) == ("imu", "joint_states")  # still judged
+
+
+def test_optional_inputs_are_tracked_but_are_no_fault() -> None:
+    wd = Watchdog(["imu"], TIMEOUT, optional=["wall_distance"])
+    wd.seen("imu", 0)
+    wd.seen("wall_distance", 0)
+    wd.seen("imu", 200 * MS)
+    assert wd.silent_at(220 * MS) == ("wall_distance",) and wd.faults_at(220 * MS) == ()
+    assert wd.faults_at(500 * MS) == ("imu",)
 
 
 def test_note_counts_trips_and_safe_steps() -> None:
