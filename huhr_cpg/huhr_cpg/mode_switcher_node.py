@@ -21,6 +21,8 @@ Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10
 
 Parameters:
   scenario (string, read-only, default "paper"): scenario name or file; its plane pitches.
+  resume_from (string, read-only, default ""): a resume file (huhr_core.resume.write_mode, the last
+              GaitMode) to start from: ``huhr run`` gives one to a restarted mode switcher.
   use_range (bool, read-only, default true): use wall_distance when it has a publisher.
 """
 
@@ -31,6 +33,8 @@ import sys
 from sensor_msgs.msg import Imu, Range
 
 from huhr_core.attitude import body_attitude
+from huhr_core import resume
+from huhr_core.errors import ResumeError
 from huhr_core.mode import ModeSwitcher
 from huhr_core.params import Params
 from huhr_core.scenario import load_scenario
@@ -52,6 +56,15 @@ class ModeSwitcherNode(ControllerNode):
         self.use_range = bool(declare_node_parameter(
             self, "use_range", True, "use wall_distance for c1 when it has a publisher; else the pitch-rise fallback"))
         self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
+        resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume.write_mode) to start from",
+                                             allow_empty=True)
+        if resume_file:
+            mode, wall_index, legs = resume.load_mode(resume_file)
+            try:
+                self.switcher.resume(mode, wall_index, legs)
+            except ValueError as exc:
+                raise ResumeError(resume_file, "mode", str(exc)) from None
+            self.get_logger().info(f"resumed from {resume_file}: mode {mode} on plane {wall_index}")
         self.pub = self.advertise(GaitMode, "gait_mode", qos.CONTROL)
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
         others, optional = [], {}

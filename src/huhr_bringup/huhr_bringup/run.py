@@ -12,15 +12,15 @@ ROS 2 launch is not on PyPI, so this is a small supervisor (huhr_ros.processes).
    tqdm progress bar. For each command the bridge pauses by itself (its ``pause_at``) at the
    last step before the command's time; the command goes out between that step and the next,
    so it is in force from the first step at or after its time, in every run alike;
-5. supervises: the cpg, hip_pd or allocator node or the recorder that dies is started again
+5. supervises: a controller node or the recorder that dies is started again
    (huhr_bringup.restarts: at most 3 times, after 0.5, 1, 2 s), with its log in
    ``OUT/logs/<name>.<n>.log``. While it is down the bridge steps every FAULT_STEP_WALL wall
    seconds (its ``lockstep_timeout`` and ``min_step_wall``), so that sim time goes on at a
    steady pace, 0.1x real time, under the command-silence rule and the other nodes' watchdogs; a restarted cpg node resumes from the last
    ``cpg_state``/``hip_targets`` (huhr_core.resume); a restarted recorder writes ``OUT/bag.<n>``.
    A scenario's ``faults: - {kill: NAME, at: S}`` sends that process SIGKILL at sim time S;
-   ``OUT/faults.json`` lists the kills and restarts. The mode_switcher is not restarted: it would
-   start again on the floor (it has no resume state yet), so its death ends the run;
+   ``OUT/faults.json`` lists the kills and restarts. A restarted mode_switcher resumes from the
+   last ``gait_mode`` (the plane it is on);
 6. stops everything with SIGINT and exits non-zero, naming the process, if the bridge died or a
    process used up its restarts.
 
@@ -78,10 +78,10 @@ FAULT_STEP_WALL = 0.2
 """... and while a node is down: the bridge steps every 0.2 wall seconds, with what commands came
 (the command-silence rule for the others) and the other nodes' safe outputs: sim time runs at a
 steady 0.1x real time, whether the safe outputs come at once or not at all."""
-OUTPUTS = {"cpg": "targets", "allocator": "thrust"}
+OUTPUTS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
 """The collected topic that shows a restarted node is back (hip_pd and the recorder: diagnostics)."""
-RESTARTABLE = ("cpg", "hip_pd", "allocator", "recorder")
-"""What the supervisor restarts (the mode_switcher has no resume state; the bridge is the robot)."""
+RESTARTABLE = ("mode_switcher", "cpg", "hip_pd", "allocator", "recorder")
+"""What the supervisor restarts (the bridge is the robot)."""
 JOIN_TIMEOUT_S = 30.0
 """The nodes' join_timeout here: in lockstep (and in ``huhr replay``) every exactly stamped input
 does come, however loaded the machine; the default 1 s would drop a step whose input is late."""
@@ -123,7 +123,8 @@ def _collectors(graph: Any, ns: str) -> dict[str, dict[int, Any]]:
     graph.collect(Odometry, f"{ns}/sim/ground_truth", fn=keep("truth", lambda m: (
         (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z),
         (m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w))))
-    graph.collect(GaitMode, f"{ns}/gait_mode", fn=keep("mode", lambda m: (m.mode, m.wall_index)))
+    graph.collect(GaitMode, f"{ns}/gait_mode", fn=both(keep("mode", lambda m: (m.mode, m.wall_index)),
+                                                       keep_last("mode_full", fields("mode", "wall_index", "leg_wall_pitch"))))
     # cpg_state and hip_targets: also the whole of the last few, for a restarted cpg node (huhr_core.resume).
     # One subscription per topic: huhr run counts them to know when the recorder has subscribed too.
     graph.collect(CpgState, f"{ns}/cpg_state", fn=both(keep("cpg", lambda m: tuple(m.stance)),
@@ -362,8 +363,7 @@ class _Supervisor:
             if name == "sim_bridge" or p.running():
                 continue
             if name not in RESTARTABLE:
-                raise RunError(f"{name}: died with status {p.proc.returncode} at t = {now:.2f} s (see logs/{name}.log); it is not "
-                               "restarted: it would start again on the floor (it has no resume state)")
+                raise RunError(f"{name}: died with status {p.proc.returncode} at t = {now:.2f} s (see logs/{name}.log)")
             self._restart(name, p, now)  # also when it died again before it was back: that counts as another try
         for name, event in list(self.down.items()):
             back = self._back_at(name, event)
@@ -376,6 +376,10 @@ class _Supervisor:
                     self.recorder_missed = len(self.data["thrust"])
                 if name != "recorder" and not set(self.down) - {"recorder"}:
                     self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
+
+    def _recorder_gids(self) -> set[bytes]:
+        infos = self.graph.node.get_subscriptions_info_by_topic(f"{self.namespace}/thrust")
+        return {bytes(i.endpoint_gid) for i in infos if i.node_name == "recorder"}
 
     def pending_kills(self) -> set[str]:
         """Processes the scenario killed that have not been restarted yet (the run ended first)."""
@@ -398,13 +402,14 @@ class _Supervisor:
         self.old.append(p)
         self.graph.spin_for(event.delay_s)
         if name == "recorder":
+            event.old_gids = self._recorder_gids()
             self.procs[name] = _start_recorder(self.out, self.logs, self.namespace, self.env, event.attempt)
             self.recorder_diag.latest = {}
         else:
             from huhr_ros.processes import NodeProcess
 
             params = controller_params(self.common)
-            resume_file = self._resume_file(event.attempt) if name == "cpg" else None
+            resume_file = {"cpg": self._resume_file, "mode_switcher": self._mode_file}.get(name, lambda _a: None)(event.attempt)
             if resume_file is not None:
                 params["resume_from"] = resume_file
             self.diags[name].latest = {}
@@ -426,13 +431,26 @@ class _Supervisor:
         resume.write(path, stamp, self.last_yaw, {**full[stamp], **self.data["targets_full"][stamp]})
         return str(path)
 
+    def _mode_file(self, attempt: int) -> str | None:
+        """The last gait_mode, for the mode switcher (huhr_core.resume.write_mode); None before its first."""
+        from huhr_core import resume
+
+        full = self.data["mode_full"]
+        if not full:
+            return None
+        stamp = max(full)
+        m = full[stamp]
+        path = self.logs / f"mode_resume.{attempt}.yaml"
+        resume.write_mode(path, stamp, int(m["mode"]), int(m["wall_index"]), m["leg_wall_pitch"])
+        return str(path)
+
     def _back_at(self, name: str, event: Any) -> float | None:
         died_ns = round(event.died_at * 1e9)
         if name in OUTPUTS:
             later = [s for s in self.data[OUTPUTS[name]] if s > died_ns]
             return min(later) / 1e9 if later else None
-        if name == "recorder":  # back once the new one reports (1 Hz): a killed one's endpoints linger in the graph
-            back = bool(self.recorder_diag.latest)
+        if name == "recorder":  # back once a new recorder subscription is on thrust (a killed one's linger: by GID)
+            back = bool(self.recorder_diag.latest) or bool(self._recorder_gids() - event.old_gids)
         else:
             back = bool(self.diags[name].latest) and self.diags[name].count("steps") > 0
         return max(self.data["truth"], default=0) / 1e9 if back else None

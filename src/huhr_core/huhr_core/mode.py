@@ -68,6 +68,19 @@ class ModeSwitcher:
         s = params.switching
         self.detector = PitchChangeDetector(s.pitch_rise, s.pitch_rise_window)
 
+    def resume(self, mode: int, wall_index: int, leg_wall_pitch: Sequence[float]) -> None:
+        """Start from a saved state (the last GaitMode before a restart): the plane being climbed,
+        or the transition toward ``wall_index``, and each leg's plane. The pitch-rise detector
+        starts empty (it refills within ``switching.pitch_rise_window``). ValueError when the
+        state does not fit this switcher's planes."""
+        k = int(wall_index) - (1 if mode == TRANSITION else 0)
+        if mode not in (CLIMB, TRANSITION) or not 0 <= k < len(self.pitches) or (mode == TRANSITION and k + 1 >= len(self.pitches)):
+            raise ValueError(f"mode {mode} on plane {wall_index} does not fit {len(self.pitches)} planes")
+        legs = np.asarray(leg_wall_pitch, dtype=float)
+        if legs.shape != (N_LEGS,) or not all(any(abs(x - p) < 1e-9 for p in self.pitches) for x in legs):
+            raise ValueError(f"leg_wall_pitch {legs.tolist()} must be 6 of the planes' pitches {self.pitches}")
+        self.k, self.mode, self.legs = k, int(mode), legs.copy()
+
     def update(self, t: float, pitch: float, distance: float | None) -> ModeOutput:
         """Advance with the body pitch theta and the range d (None: no range sensor)."""
         s = self.params.switching

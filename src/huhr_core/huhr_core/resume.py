@@ -1,4 +1,4 @@
-"""The CPG resume file: the network state a restarted cpg node starts from (issue 6).
+"""Resume files: the state a restarted cpg node (or mode switcher) starts from (issue 6).
 
 When the cpg node dies, its supervisor (``huhr run``) writes the last ``cpg_state`` and
 ``hip_targets`` it saw (one stamp) and the desired yaw in use to this small YAML file, and starts
@@ -12,6 +12,10 @@ of (19) starts again from the current heading error.
     desired_yaw: 0.0
     u: [6 floats]    v: [6 floats]    stance: [6 bools]    cycle: [6 ints]
     position, velocity, support_angle, swing_angle, wall_pitch, delta_theta: [6 floats]
+
+The mode switcher's (``write_mode``/``load_mode``) is its last GaitMode: ``mode``, ``wall_index``
+and ``leg_wall_pitch`` (huhr_core.mode.ModeSwitcher.resume), so that a restart on a wall does
+not start again on the floor.
 """
 
 from __future__ import annotations
@@ -58,16 +62,7 @@ def write(path: str | os.PathLike[str], stamp_ns: int, desired_yaw: float, value
 def load(path: str | os.PathLike[str]) -> ResumeState:
     """Read and check a resume file; ResumeError names the file, the key and the rule."""
     source = str(path)
-    try:
-        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ResumeError(source, "<file>", "cannot be read: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ResumeError(source, "<file>", f"cannot be read: {exc.strerror if isinstance(exc, OSError) else exc}") from None
-    except yaml.YAMLError as exc:
-        raise ResumeError(source, "<file>", yaml_problem(exc)) from None
-    if not isinstance(doc, dict):
-        raise ResumeError(source, "<file>", "must be a mapping")
+    doc = _read(path)
     stamp = doc.get("stamp_ns")
     if isinstance(stamp, bool) or not isinstance(stamp, int) or stamp < 0:
         raise ResumeError(source, "stamp_ns", f"must be an integer >= 0, got {stamp!r}")
@@ -92,6 +87,48 @@ def load(path: str | os.PathLike[str]) -> ResumeState:
                 raise ResumeError(source, key, "must be 6 finite numbers")
             values[key] = np.array(v, dtype=float)
     return ResumeState(stamp, float(yaw), values)
+
+
+def write_mode(path: str | os.PathLike[str], stamp_ns: int, mode: int, wall_index: int, leg_wall_pitch: Any) -> None:
+    """The mode switcher's resume file: its last GaitMode (mode, wall_index, leg_wall_pitch)."""
+    doc = {"stamp_ns": int(stamp_ns), "mode": int(mode), "wall_index": int(wall_index),
+           "leg_wall_pitch": [float(x) for x in leg_wall_pitch]}
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    tmp.replace(path)
+
+
+def load_mode(path: str | os.PathLike[str]) -> tuple[int, int, list[float]]:
+    """(mode, wall_index, leg_wall_pitch) of a mode switcher resume file; ResumeError naming the key."""
+    source = str(path)
+    doc = _read(path)
+    out = []
+    for key in ("mode", "wall_index"):
+        v = doc.get(key)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise ResumeError(source, key, f"must be an integer >= 0, got {v!r}")
+        out.append(v)
+    legs = doc.get("leg_wall_pitch")
+    if not isinstance(legs, list) or len(legs) != N_LEGS or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in legs):
+        raise ResumeError(source, "leg_wall_pitch", f"must be {N_LEGS} finite numbers, got {legs!r}")
+    return out[0], out[1], [float(x) for x in legs]
+
+
+def _read(path: str | os.PathLike[str]) -> dict[str, Any]:
+    source = str(path)
+    try:
+        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ResumeError(source, "<file>", "cannot be read: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ResumeError(source, "<file>", f"cannot be read: {exc.strerror if isinstance(exc, OSError) else exc}") from None
+    except yaml.YAMLError as exc:
+        raise ResumeError(source, "<file>", yaml_problem(exc)) from None
+    if not isinstance(doc, dict):
+        raise ResumeError(source, "<file>", "must be a mapping")
+    return doc
 
 
 def apply(state: ResumeState, planner: GaitPlanner) -> CpgOutput:

@@ -16,7 +16,7 @@ coefficient ``mu``. It also gives:
     faults:       [{drop, at, duration} | {kill, at}]  fault injection (issue 6):
                   ``drop: imu`` (or joint_states, wall_distance): the sim bridge publishes none of
                   that sensor for ``duration`` sim seconds from ``at``; ``kill: allocator`` (or
-                  cpg, hip_pd, recorder): ``huhr run`` sends that process SIGKILL
+                  mode_switcher, cpg, hip_pd, recorder): ``huhr run`` sends that process SIGKILL
                   once sim time reaches ``at`` (and its supervisor restarts it)
 """
 
@@ -45,7 +45,7 @@ class Plane:
 
 DROPPABLE = ("imu", "joint_states", "wall_distance")
 """Sensor topics a scenario may silence (``faults: - {drop: ...}``)."""
-KILLABLE = ("cpg", "hip_pd", "allocator", "recorder")
+KILLABLE = ("mode_switcher", "cpg", "hip_pd", "allocator", "recorder")
 """Processes of ``huhr run`` a scenario may kill (``faults: - {kill: ...}``): those it restarts."""
 
 

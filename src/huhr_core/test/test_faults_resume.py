@@ -28,7 +28,8 @@ def test_shipped_fault_scenarios_load() -> None:
     assert s.dropped("imu", 12.0) and s.dropped("imu", 13.99) and not s.dropped("imu", 14.0) and not s.dropped("joint_states", 13.0)
     assert s.dropped("joint_states", 17.5) and not s.kills()
     kills = load_scenario("node_crashes").kills()
-    assert [f.target for f in kills] == ["allocator", "cpg", "recorder"] and [f.at for f in kills] == sorted(f.at for f in kills)
+    assert [f.target for f in kills] == ["allocator", "mode_switcher", "cpg", "recorder"]
+    assert [f.at for f in kills] == sorted(f.at for f in kills)
 
 
 @pytest.mark.parametrize(("faults", "key", "words"), [
@@ -105,3 +106,23 @@ def test_missing_and_broken_resume_files(tmp_path: Path) -> None:
     (tmp_path / "b.yaml").write_text("u: [1, 2\n")
     with pytest.raises(ResumeError, match="not valid YAML"):
         resume.load(tmp_path / "b.yaml")
+
+
+def test_the_mode_switcher_resumes_on_its_wall(tmp_path: Path) -> None:
+    from huhr_core.mode import CLIMB, TRANSITION, ModeSwitcher
+
+    pitches = load_scenario("paper").pitches
+    path = tmp_path / "mode.yaml"
+    resume.write_mode(path, 12_000_000_000, CLIMB, 1, [pitches[1]] * 6)
+    switcher = ModeSwitcher(load_params(), pitches)
+    switcher.resume(*resume.load_mode(path))
+    out = switcher.update(12.02, pitches[1] - 0.01, None)
+    assert out.mode == CLIMB and out.wall_index == 1 and np.all(out.leg_wall_pitch == pitches[1])  # not back on the floor
+    with pytest.raises(ValueError, match="does not fit"):
+        switcher.resume(TRANSITION, 2, [pitches[1]] * 6)  # a transition beyond the last plane
+    with pytest.raises(ValueError, match="planes' pitches"):
+        switcher.resume(CLIMB, 1, [0.3] * 6)
+    path.write_text("mode: 0\nwall_index: -1\nleg_wall_pitch: [0, 0, 0, 0, 0, 0]\n")
+    with pytest.raises(ResumeError) as err:
+        resume.load_mode(path)
+    assert err.value.key == "wall_index"
