@@ -344,15 +344,22 @@ def _set(ctl, **values):
 
 def test_pause_at_pauses_at_the_last_step_before_it_and_pacing_holds_each_step(lockstep) -> None:
     ctl, bridge = lockstep
+    assert ctl.call("pause").success  # hold still while pause_at is set: the bridge outruns a service call
+    ctl.graph.spin_for(0.2)
     now = ctl.joint_stamps[-1]
     target = now + 15 * PERIOD_NS + PERIOD_NS // 2  # between two steps
     [r] = _set(ctl, pause_at=target / 1e9)
     assert r.successful, r.reason
-    assert ctl.graph.spin_until(lambda: ctl.diag().get("paused") == "true", 10.0), bridge.output()
-    ctl.graph.spin_for(3 * LOCKSTEP_TIMEOUT)
-    last = ctl.joint_stamps[-1]
-    assert last < target <= last + PERIOD_NS, (last, target)  # exactly the last step before pause_at
-    assert ctl.call("resume").success and ctl.wait_steps(5)
+    try:
+        assert ctl.call("resume").success
+        assert ctl.graph.spin_until(lambda: ctl.joint_stamps[-1] >= target - PERIOD_NS, 10.0), bridge.output()
+        ctl.graph.spin_for(3 * LOCKSTEP_TIMEOUT)
+        last = ctl.joint_stamps[-1]
+        assert last < target <= last + PERIOD_NS, (last, target)  # exactly the last step before pause_at
+        assert ctl.graph.spin_until(lambda: ctl.diag().get("paused") == "true", 10.0)
+    finally:
+        assert ctl.call("resume").success
+    assert ctl.wait_steps(5)
     # out of range: refused with the reason, and nothing scheduled
     [r] = _set(ctl, pause_at=1e12)
     assert not r.successful and "pause_at" in r.reason
