@@ -150,6 +150,14 @@ def _targets(rng: random.Random, stamps: Stamps, variant: int | None):
     return stamps.next(m, future=variant == 4)
 
 
+def _poison(variant: int | None, nan_at: tuple, inf_at: tuple, neg_inf_at: tuple) -> None:
+    """Variants 0 and 3: a NaN at ``nan_at`` (array, index); 1: +inf at ``inf_at``; 2: -inf at ``neg_inf_at``."""
+    where = {0: (nan_at, math.nan), 3: (nan_at, math.nan), 1: (inf_at, math.inf), 2: (neg_inf_at, -math.inf)}.get(variant)
+    if where is not None:
+        (array, index), value = where
+        array[index] = value
+
+
 def _cpg(rng: random.Random, stamps: Stamps, variant: int | None):
     from huhr_msgs.msg import CpgState
 
@@ -157,12 +165,7 @@ def _cpg(rng: random.Random, stamps: Stamps, variant: int | None):
     m.u = [rng.uniform(-1, 1) for _ in range(6)]
     m.v = [rng.uniform(-1, 1) for _ in range(6)]
     m.stance = [v <= 0 for v in m.v]
-    if variant in (0, 3):
-        m.u[0] = math.nan
-    elif variant == 1:
-        m.v[2] = math.inf
-    elif variant == 2:
-        m.u[5] = -math.inf
+    _poison(variant, (m.u, 0), (m.v, 2), (m.u, 5))
     return stamps.next(m, future=variant == 4)
 
 
@@ -171,12 +174,7 @@ def _efforts(rng: random.Random, stamps: Stamps, variant: int | None):
 
     m = HipEfforts()
     m.effort = [rng.uniform(-8, 8) for _ in range(6)]
-    if variant in (0, 3):
-        m.effort[3] = math.nan
-    elif variant == 1:
-        m.effort[1] = math.inf
-    elif variant == 2:
-        m.effort[0] = -math.inf
+    _poison(variant, (m.effort, 3), (m.effort, 1), (m.effort, 0))
     return stamps.next(m, future=variant == 4)
 
 

@@ -49,7 +49,7 @@ class HipPdNode(ControllerNode):
         self.join = self.make_join("joint_states", ["hip_targets"])
         self.setup_watchdog(["joint_states", "hip_targets"])
         self._held_targets: tuple[np.ndarray, np.ndarray] | None = None
-        self._zeros = np.zeros(6)
+        self._zeros = np.zeros(msgs.N_LEGS)
         m = self.params.hip_motor
         self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
 
