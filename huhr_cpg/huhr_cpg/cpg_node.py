@@ -102,8 +102,7 @@ class CpgNode(ControllerNode):
 
     def _on_params(self, params: Params) -> None:
         c = params.cpg
-        net = self.planner.network
-        net.omega, net.radius, net.sigma, net.coupling = c.omega, c.radius, c.sigma, c.coupling
+        self.planner.network.configure(c.omega, c.radius, c.sigma, c.coupling)
         self.planner.params = params
 
     def _on_time_reset(self) -> None:

@@ -269,9 +269,16 @@ class HuhrSim:
     def imu(self) -> ImuReading:
         """Orientation of base_link in ENU, body angular velocity and specific force, with noise."""
         wxyz = self._read("imu_orientation")
-        true = Rotation.from_quat([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
         noise = self._rng.normal(size=3) * np.array([self._sigma_rp, self._sigma_rp, self._sigma_yaw])
-        noisy = (Rotation.from_rotvec(noise) * true).as_quat()
+        # noisy = exp(noise) * true, world-frame noise; MuJoCo's quaternion maths (w, x, y, z)
+        # instead of three scipy Rotations, which cost ~0.1 ms per call (issue 7)
+        angle = float(np.linalg.norm(noise))
+        q_noise = np.array([1.0, 0.0, 0.0, 0.0])
+        if angle > 0.0:
+            mujoco.mju_axisAngle2Quat(q_noise, noise / angle, angle)
+        out = np.empty(4)
+        mujoco.mju_mulQuat(out, q_noise, wxyz)
+        noisy = out[[1, 2, 3, 0]]
         s = self.params.sensors
         gyro = self._read("imu_gyro") + self._rng.normal(scale=s.gyro_noise, size=3)
         accel = self._read("imu_accel") + self._rng.normal(scale=s.accel_noise, size=3)

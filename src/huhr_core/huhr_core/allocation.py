@@ -63,6 +63,8 @@ class Allocator:
         self.pinv = np.linalg.pinv(b)
         self.limit = float(limit)
         self.priority = priority
+        # C_T^+ restricted to each priority group's axes: C_T^+ part = pinv[:, axes] @ w[axes]
+        self._group_pinv = [(list(axes), self.pinv[:, list(axes)]) for axes in priority]
 
     @property
     def n(self) -> int:
@@ -83,10 +85,8 @@ class Allocator:
             raise ValueError(f"preset thrust must be finite, got {u}")
         u = np.clip(u, -self.limit, self.limit)
         requested = w + self.effectiveness @ u
-        for axes in self.priority:
-            part = np.zeros(6)
-            part[list(axes)] = w[list(axes)]
-            du = self.pinv @ part
+        for axes, pinv_axes in self._group_pinv:
+            du = pinv_axes @ w[axes]
             u = u + self._fit(u, du) * du
         u = np.clip(u, -self.limit, self.limit)
         saturated = np.abs(u) >= self.limit * (1.0 - 1e-9)

@@ -18,8 +18,8 @@ on a vertical wall, 0 means straight up.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -52,11 +52,27 @@ def plane_heading(q_xyzw: ArrayLike, plane_pitch: float) -> float:
 
 
 def _heading_of(forward: np.ndarray, plane_pitch: float) -> float:
-    """plane_heading from the body's forward axis in world coordinates."""
-    s, c = np.sin(plane_pitch), np.cos(plane_pitch)
-    up_slope = np.array([c, 0.0, s])
-    left = np.array([0.0, 1.0, 0.0])
-    return float(np.arctan2(forward @ left, forward @ up_slope))
+    """plane_heading from the body's forward axis in world coordinates: atan2(f . l, f . u)."""
+    return math.atan2(float(forward[1]), float(forward[0]) * math.cos(plane_pitch) + float(forward[2]) * math.sin(plane_pitch))
+
+
+def rotation_matrix(q_xyzw: ArrayLike) -> np.ndarray:
+    """World-from-body rotation matrix of a quaternion (x, y, z, w), normalised first.
+
+    The same numbers as ``Rotation.from_quat(q).as_matrix()`` to within 1e-15
+    (test_attitude pins it); written out because one scipy ``Rotation`` costs about 30 us to
+    build, a sixth of a controller tick's budget (issue 7). Euler angles still come from scipy.
+    """
+    x, y, z, w = (float(c) for c in np.asarray(q_xyzw, dtype=float).reshape(4))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not (norm > 0.0 and math.isfinite(norm)):
+        raise ValueError(f"quaternion must be finite and non-zero, got {(x, y, z, w)!r}")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return np.array([
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)],
+        [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)],
+        [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)],
+    ])
 
 
 def plane_normal(plane_pitch: float) -> np.ndarray:
@@ -79,28 +95,23 @@ class BodyAttitude:
     roll: float
     heading: float
     up_body: np.ndarray
-    rotation: Rotation
-
-    @cached_property
-    def _inverse(self) -> Rotation:
-        return self.rotation.inv()
+    matrix: np.ndarray  # world-from-body rotation (columns: base_link x, y, z in ENU)
 
     def normal_in_body(self, plane_pitch: float) -> np.ndarray:
         """Outward normal of a plane in the paper body frame (column 2 of (5), from the full orientation)."""
         from huhr_core.frames import vector_to_paper
 
-        return vector_to_paper(self._inverse.apply(plane_normal(plane_pitch)))
+        return vector_to_paper(self.matrix.T @ plane_normal(plane_pitch))
 
 
 def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float) -> BodyAttitude:
     """BodyAttitude of a base_link-in-ENU quaternion, relative to the plane of the given pitch."""
     from huhr_core.frames import vector_to_paper
 
-    rot = Rotation.from_quat(np.asarray(q_xyzw, dtype=float))
-    m = rot.as_matrix()  # columns: body x, y, z in world
-    up = np.array([0.0, 0.0, 1.0])
-    pitch = float(np.arcsin(np.clip(m[:, 0] @ up, -1.0, 1.0)))
-    roll = float(np.arcsin(np.clip(m[:, 1] @ plane_normal(reference_plane_pitch), -1.0, 1.0)))
-    # m[:, 0] is rot.apply(x) and m[2] is rot.inv().apply(up), bit for bit, without two more scipy calls
+    m = rotation_matrix(q_xyzw)  # columns: body x, y, z in world
+    pitch = math.asin(min(1.0, max(-1.0, float(m[2, 0]))))  # x_b . up
+    # y_b . n with n = (-sin, 0, cos) of the reference plane
+    lean = -float(m[0, 1]) * math.sin(reference_plane_pitch) + float(m[2, 1]) * math.cos(reference_plane_pitch)
+    roll = math.asin(min(1.0, max(-1.0, lean)))
     heading = _heading_of(m[:, 0], reference_plane_pitch)
-    return BodyAttitude(pitch, roll, heading, vector_to_paper(m[2, :].copy()), rot)
+    return BodyAttitude(pitch, roll, heading, vector_to_paper(m[2, :].copy()), m)  # m[2] = up in base_link

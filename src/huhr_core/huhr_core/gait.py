@@ -40,9 +40,13 @@ def support_angle_from_yaw(
     return support_angle_from_error(float(wrap_to_pi(psi - psi_d)), theta_s0, k_psi, lower, upper)
 
 
+_SIDE_SIGN = side_sign()  # M(i) of (20), built once
+_SIDE_SIGN.setflags(write=False)
+
+
 def support_angle_from_error(error: float, theta_s0: float, k_psi: float, lower: float, upper: float) -> NDArray[np.float64]:
     """theta_si of (19) from the heading error psi - psi_d (already wrapped), clamped."""
-    return np.clip(k_psi * side_sign() * error + theta_s0, lower, upper)
+    return np.minimum(np.maximum(k_psi * _SIDE_SIGN * error + theta_s0, lower), upper)  # np.clip, cheaper
 
 
 def swing_angle(theta_s: ArrayLike, delta: ArrayLike, k: float, theta_s_next: ArrayLike | None = None) -> NDArray[np.float64]:
@@ -93,7 +97,7 @@ def hip_targets(
     u, v: oscillator states; du: du_i/dt from (12); cycles: completed cycles per leg.
     Returns (q^d, dq^d/dt), rad and rad/s.
     """
-    un = np.clip(np.asarray(u, dtype=float) / radius, -1.0, 1.0)
+    un = np.minimum(np.maximum(np.asarray(u, dtype=float) / radius, -1.0), 1.0)  # np.clip, cheaper
     v = np.asarray(v, dtype=float)
     du_n = np.asarray(du, dtype=float) / radius
     ts = np.asarray(theta_s, dtype=float)

@@ -50,15 +50,9 @@ class HopfNetwork:
         phase_pattern: ArrayLike | None = None,
         initial_state: ArrayLike | None = None,
     ) -> None:
-        self.omega = float(omega)
-        self.radius = float(radius)
-        self.sigma = float(sigma)
-        self.coupling = float(coupling)
         pattern = tripod_phase() if phase_pattern is None else np.asarray(phase_pattern, dtype=float)
         self.phase_pattern = pattern
-        # Rot(phi_i^j) for every pair, phi_i^j = phi_i - phi_j; the diagonal is excluded below.
-        self._rot = rotation(pattern[:, None] - pattern[None, :])
-        self._offdiag = 1.0 - np.eye(len(pattern))
+        self.configure(omega, radius, sigma, coupling)
         if initial_state is None:
             # Start on the limit cycle in the locked pattern, shifted by -pi/2 so that the
             # phase-0 group is at mid-stance (u = 0, v = -R, q^d = pi) and the other mid-swing.
@@ -67,38 +61,67 @@ class HopfNetwork:
         self.state = np.array(initial_state, dtype=float).reshape(len(pattern), 2)
         self.cycles = np.zeros(len(pattern), dtype=np.int64)
 
-    def derivative(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Right-hand side of (12) with the coupling (13) (module docstring)."""
-        u, v = x[:, 0], x[:, 1]
-        r2 = u * u + v * v
-        growth = self.sigma * (self.radius**2 - r2)
+    def configure(self, omega: float, radius: float, sigma: float, coupling: float) -> None:
+        """Set omega, R, sigma and lambda of (12) (at start, or when a parameter is set at runtime)
+        and rebuild the matrices of the right-hand side from them."""
+        self.omega = float(omega)
+        self.radius = float(radius)
+        self.sigma = float(sigma)
+        self.coupling = float(coupling)
+        self._linear = self.linear_operator()
+        # sigma r_i^2 for both rows of oscillator i, as one matrix on the squared stacked state
+        self._radial = self.sigma * np.kron(np.eye(len(self.phase_pattern)), np.ones((2, 2)))
+        self._sigma_r2 = self.sigma * self.radius * self.radius
+
+    def linear_operator(self) -> NDArray[np.float64]:
+        """The linear part of (12)-(13) as one (2n, 2n) matrix on the stacked state [u_1, v_1, ...].
+
+        The rotation term 2 pi omega [-v_i, u_i] and the diffusive coupling
+        lambda sum_{j != i} (Rot(phi_i^j) X_j - X_i) are both linear in X, so they fold into one
+        matrix, built once; only the radial term sigma (R^2 - r_i^2) X_i is left per step.
+        """
+        n = len(self.phase_pattern)
         w = 2.0 * np.pi * self.omega
-        out = np.empty_like(x)  # (the same numbers as np.column_stack, without its overhead)
-        out[:, 0] = growth * u - w * v
-        out[:, 1] = growth * v + w * u
-        rotated = np.einsum("ijab,jb->ija", self._rot, x)  # Rot(phi_i^j) X_j
-        coupling = np.einsum("ij,ija->ia", self._offdiag, rotated - x[:, None, :])
-        out += self.coupling * coupling
-        return out
+        rot = rotation(self.phase_pattern[:, None] - self.phase_pattern[None, :])  # Rot(phi_i^j)
+        op = np.zeros((n, 2, n, 2))
+        for i in range(n):
+            op[i, :, i, :] = [[0.0, -w], [w, 0.0]]
+            for j in range(n):
+                if j != i:
+                    op[i, :, j, :] += self.coupling * rot[i, j]
+                    op[i, :, i, :] -= self.coupling * np.eye(2)
+        return op.reshape(2 * n, 2 * n)
+
+    def derivative(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Right-hand side of (12) with the coupling (13) (module docstring), for a (6, 2) state."""
+        x = np.asarray(x, dtype=float)
+        return self._rhs(x.reshape(-1)).reshape(x.shape)
+
+    def _rhs(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(12)-(13) on the stacked state [u_1, v_1, ...]: the radial term sigma (R^2 - r_i^2) X_i
+        plus the linear operator (``linear_operator``)."""
+        return (self._sigma_r2 - self._radial @ (x * x)) * x + self._linear @ x
 
     def step(self, dt: float, substeps: int = 2) -> NDArray[np.float64]:
         """Advance the network by ``dt`` seconds (RK4 in ``substeps`` equal steps)."""
         if not (np.isfinite(dt) and dt > 0.0):
             raise ValueError(f"time step must be finite and > 0, got {dt!r}")
         h = dt / substeps
-        x = self.state
-        before_v = x[:, 1].copy()
+        before_v = self.state[:, 1].copy()
+        x = self.state.reshape(-1)
+        f = self._rhs
         for _ in range(substeps):
-            k1 = self.derivative(x)
-            k2 = self.derivative(x + 0.5 * h * k1)
-            k3 = self.derivative(x + 0.5 * h * k2)
-            k4 = self.derivative(x + h * k3)
-            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            k1 = f(x)
+            k2 = f(x + (0.5 * h) * k1)
+            k3 = f(x + (0.5 * h) * k2)
+            k4 = f(x + h * k3)
+            x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        state = x.reshape(self.state.shape)
         # A swing-to-stance crossing happens on the u < 0 side (phase pi).
-        crossed = (before_v > 0.0) & (x[:, 1] <= 0.0) & (x[:, 0] < 0.0)
+        crossed = (before_v > 0.0) & (state[:, 1] <= 0.0) & (state[:, 0] < 0.0)
         self.cycles += crossed
-        self.state = x
-        return x
+        self.state = state
+        return state
 
     def set_state(self, state: ArrayLike, cycles: ArrayLike) -> None:
         """Re-synchronise from a recorded state (for example the last CpgState after a restart)."""

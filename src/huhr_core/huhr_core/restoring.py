@@ -43,7 +43,8 @@ def restoring_wrench_from_up(up_body: ArrayLike, buoyancy: float, weight: float,
     The same wrench as ``restoring_wrench`` (whose e_up is this vector written with ZYX
     angles), but defined at any attitude, a vertical wall included.
     """
-    up = np.asarray(up_body, dtype=float)
-    force = (buoyancy - weight) * up
-    moment = np.cross(np.asarray(r_b, dtype=float), buoyancy * up)
-    return np.concatenate([force, moment])
+    ux, uy, uz = (float(c) for c in np.asarray(up_body, dtype=float).reshape(3))
+    rx, ry, rz = (float(c) for c in np.asarray(r_b, dtype=float).reshape(3))
+    f, b = buoyancy - weight, buoyancy
+    # [F; r_B x B e_up], the cross product written out (np.cross costs ~20 us on a 3-vector)
+    return np.array([f * ux, f * uy, f * uz, ry * b * uz - rz * b * uy, rz * b * ux - rx * b * uz, rx * b * uy - ry * b * ux])

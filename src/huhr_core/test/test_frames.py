@@ -10,7 +10,16 @@ from scipy.spatial.transform import Rotation
 
 from huhr_core import frames
 from huhr_core.angles import wrap_to_pi
-from huhr_core.attitude import Attitude, attitude_from_quaternion, plane_heading, quaternion_from_attitude
+from huhr_core.attitude import (
+    Attitude,
+    attitude_from_quaternion,
+    body_attitude,
+    plane_heading,
+    plane_normal,
+    quaternion_from_attitude,
+    rotation_matrix,
+)
+from huhr_core.frames import vector_to_paper
 
 
 def test_map_is_a_proper_rotation() -> None:
@@ -53,3 +62,21 @@ def test_wrap_to_pi() -> None:
     assert wrap_to_pi(-math.pi) == pytest.approx(math.pi)
     assert wrap_to_pi(1e9) == pytest.approx(math.remainder(1e9, 2 * math.pi), abs=1e-6)
     np.testing.assert_allclose(wrap_to_pi([3 * math.pi / 2, -3 * math.pi / 2]), [-math.pi / 2, math.pi / 2])
+
+
+def test_rotation_matrix_equals_scipy_and_body_attitude_matches_its_definitions() -> None:
+    """The written-out quaternion matrix (issue 7: scipy's per-call cost) is scipy's, to 1e-15,
+    and body_attitude's pitch, roll, heading and normals follow the definitions in attitude.py."""
+    rng = np.random.default_rng(7)
+    for q in rng.normal(size=(500, 4)) * rng.uniform(0.1, 10.0, size=(500, 1)):
+        m = rotation_matrix(q)
+        np.testing.assert_allclose(m, Rotation.from_quat(q).as_matrix(), rtol=0, atol=1e-15)
+        for wall in (0.0, np.pi / 4, np.pi / 2):
+            att = body_attitude(q, wall)
+            rot = Rotation.from_quat(q)
+            assert att.pitch == pytest.approx(np.arcsin(rot.apply([1.0, 0.0, 0.0])[2]), abs=1e-12)
+            assert att.roll == pytest.approx(np.arcsin(np.clip(rot.apply([0.0, 1.0, 0.0]) @ plane_normal(wall), -1, 1)), abs=1e-12)
+            assert att.heading == pytest.approx(plane_heading(q, wall), abs=1e-12)
+            np.testing.assert_allclose(att.normal_in_body(wall), vector_to_paper(rot.inv().apply(plane_normal(wall))), atol=1e-15)
+    with pytest.raises(ValueError, match="quaternion"):
+        rotation_matrix([0.0, 0.0, 0.0, 0.0])

@@ -73,3 +73,32 @@ def test_bad_time_step_and_state_are_refused(params) -> None:
             net.step(dt)
     with pytest.raises(ValueError):
         net.set_state(np.full((6, 2), np.nan), np.zeros(6))
+
+
+def _printed_rhs(x: np.ndarray, omega: float, radius: float, sigma: float, coupling: float) -> np.ndarray:
+    """(12) with the diffusive coupling (13), oscillator by oscillator, as the module docstring writes it."""
+    pattern = tripod_phase()
+    out = np.zeros_like(x)
+    for i in range(6):
+        u, v = x[i]
+        g = sigma * (radius**2 - u * u - v * v)
+        out[i] = [g * u - 2 * np.pi * omega * v, g * v + 2 * np.pi * omega * u]
+        for j in range(6):
+            if j != i:
+                a = pattern[i] - pattern[j]
+                rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+                out[i] += coupling * (rot @ x[j] - x[i])
+    return out
+
+
+def test_matrix_form_is_the_printed_right_hand_side_and_follows_configure(params) -> None:
+    """The one-matrix form of the linear terms (issue 7) is (12)-(13) term by term, also after
+    the parameters change at runtime (the cpg node's on-set path: ``configure``)."""
+    c = params.cpg
+    net = _net(params)
+    rng = np.random.default_rng(3)
+    for x in rng.normal(size=(50, 6, 2)):
+        np.testing.assert_allclose(net.derivative(x), _printed_rhs(x, c.omega, c.radius, c.sigma, c.coupling), atol=1e-12)
+    net.configure(omega=2 * c.omega, radius=1.5, sigma=3.0, coupling=0.2)
+    for x in rng.normal(size=(50, 6, 2)):
+        np.testing.assert_allclose(net.derivative(x), _printed_rhs(x, 2 * c.omega, 1.5, 3.0, 0.2), atol=1e-12)

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 14000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 8153
+  message_count: 8136
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -64,8 +64,23 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 284
+    message_count: 265
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -88,6 +103,28 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
     message_count: 1
+  - topic_metadata:
+      name: /huhr/hip_efforts
+      type: huhr_msgs/msg/HipEfforts
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 701
   - topic_metadata:
       name: /huhr/imu
       type: sensor_msgs/msg/Imu
@@ -264,7 +301,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 147
+    message_count: 150
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -331,32 +368,10 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 10
+    message_count: 9
   - topic_metadata:
       name: /huhr/gait_mode
       type: huhr_msgs/msg/GaitMode
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 701
-  - topic_metadata:
-      name: /huhr/hip_efforts
-      type: huhr_msgs/msg/HipEfforts
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -452,6 +467,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 14000000000
-    message_count: 8153
+    message_count: 8136
   custom_data: {}
   ros_distro: jazzy
