@@ -28,7 +28,11 @@ watched only.)
 Re-synchronisation after a restart: with ``resume_from`` set to a file written by
 huhr_core.resume (``huhr run`` writes the last ``cpg_state`` and ``hip_targets`` it saw before it
 restarts a crashed cpg node), the network starts from that state (u, v, cycles, stance), the
-held support angles from its targets, and the first step repeats those targets exactly.
+held support angles from its targets, and the first step repeats those targets exactly. It goes
+on repeating them (the network frozen) until ``hip_targets`` and ``cpg_state`` have the
+subscriptions ``resume_wait_hip_targets`` / ``resume_wait_cpg_state`` ask for (``huhr run`` passes
+the counts it sees), at most RESUME_WAIT_MAX_S of sim time: a consumer that discovers the new
+publisher late would otherwise miss the held step and see the gait jump ahead.
 
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
   subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64),
@@ -39,6 +43,7 @@ Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10
 Parameters:
   scenario (string, read-only, default "paper"): scenario name or file (plane pitches, desired yaw).
   resume_from (string, read-only, default ""): a resume file (huhr_core.resume); empty: start fresh.
+  resume_wait_hip_targets, resume_wait_cpg_state (int, read-only, default 0): see above.
 """
 
 from __future__ import annotations
@@ -64,6 +69,9 @@ from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
 from huhr_ros.sync import Joined
 
+RESUME_WAIT_MAX_S = 5.0
+"""Sim seconds a resumed cpg node holds its targets at most while its consumers connect."""
+
 
 class CpgNode(ControllerNode):
     node_name = "cpg"
@@ -80,6 +88,14 @@ class CpgNode(ControllerNode):
         resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume) to start the network from",
                                              allow_empty=True)
         self._resume_pending = bool(resume_file)
+        self._resume_wait = {
+            topic: int(declare_node_parameter(
+                self, f"resume_wait_{topic}", 0,
+                f"after a restart, hold the resumed targets until {topic} has this many subscriptions (every consumer then "
+                "sees the held step, so none sees a jump); at most RESUME_WAIT_MAX_S of sim time", lo=0, hi=100))
+            for topic in ("hip_targets", "cpg_state")
+        }
+        self._resume_since: int | None = None
         if resume_file:
             saved = resume.load(resume_file)
             self._held = resume.apply(saved, self.planner)
@@ -99,6 +115,20 @@ class CpgNode(ControllerNode):
         self.get_logger().info(
             f"scenario {self.scenario.name!r}, desired yaw {self.desired_yaw:g} rad, omega {self.params.cpg.omega:g} Hz; "
             f"params {self.robot.file}")
+
+    def _consumers_back(self, t_ns: int) -> bool:
+        """Whether the resumed targets may give way to the gait: the outputs have the subscriptions
+        ``resume_wait_*`` asks for (a consumer not matched yet would miss the held step and see the
+        gait jump ahead), or RESUME_WAIT_MAX_S of sim time have passed."""
+        self._resume_since = t_ns if self._resume_since is None else self._resume_since
+        counts = {"hip_targets": self.pub_targets.get_subscription_count(), "cpg_state": self.pub_state.get_subscription_count()}
+        if all(counts[t] >= n for t, n in self._resume_wait.items()):
+            return True
+        if t_ns - self._resume_since >= RESUME_WAIT_MAX_S * 1e9:
+            self.get_logger().warning(f"resumed: the outputs have {counts} subscriptions, not {self._resume_wait}, after "
+                                      f"{RESUME_WAIT_MAX_S:g} s; the gait goes on")
+            return True
+        return False
 
     def _on_params(self, params: Params) -> None:
         c = params.cpg
@@ -142,8 +172,8 @@ class CpgNode(ControllerNode):
         return True
 
     def _step(self, joined: Joined) -> bool:
-        if self._resume_pending:  # the first step after a restart: the saved targets, then on from there
-            self._resume_pending = False
+        if self._resume_pending:  # the first steps after a restart: the saved targets, then on from there
+            self._resume_pending = not self._consumers_back(joined.stamp_ns)
             return self.safe_step(joined.stamp_ns, joined)
         t = msgs.seconds(joined.stamp_ns)
         q, mode = joined.values["imu"], joined.values["gait_mode"]

@@ -366,14 +366,15 @@ class _Supervisor:
                 raise RunError(f"{name}: died with status {p.proc.returncode} at t = {now:.2f} s (see logs/{name}.log)")
             self._restart(name, p, now)  # also when it died again before it was back: that counts as another try
         for name, event in list(self.down.items()):
-            back = self._back_at(name, event)
-            if back is not None:
+            back = self._back_at(name, event) if event.back_at is None else event.back_at
+            if back is not None and event.back_at is None:
                 event.back_at, event.wall_to_back_s = back, time.monotonic() - event.wall_died
                 print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
                       f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
-                del self.down[name]
                 if name == "recorder":
                     self.recorder_missed = len(self.data["thrust"])
+            if back is not None and self._going_on(name, back):
+                del self.down[name]
                 if name != "recorder" and not set(self.down) - {"recorder"}:
                     self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
 
@@ -412,9 +413,27 @@ class _Supervisor:
             resume_file = {"cpg": self._resume_file, "mode_switcher": self._mode_file}.get(name, lambda _a: None)(event.attempt)
             if resume_file is not None:
                 params["resume_from"] = resume_file
+            if name == "cpg" and resume_file is not None:  # hold the resumed targets until every consumer is back on
+                params.update(self._resume_wait())
             self.diags[name].latest = {}
             self.procs[name] = NodeProcess(NODES[name], self.logs / f"{name}.{event.attempt}.log", self.namespace, params, self.env)
         self.down[name] = event
+
+    def _going_on(self, name: str, back: float) -> bool:
+        """Whether a node that is back has left its restart behaviour, so that the bridge may run at full
+        speed again: a resumed cpg holds its targets (velocity 0) until its consumers have subscribed
+        (``resume_wait_*``), and the bridge stays paced meanwhile, so that the hold lasts few steps."""
+        if name != "cpg":
+            return True
+        back_ns = round(back * 1e9)
+        return any(s > back_ns and np.any(m["velocity"] != 0.0) for s, m in self.data["targets_full"].items())
+
+    def _resume_wait(self) -> dict[str, int]:
+        """The subscriptions a restarted cpg node waits for: the stack's consumers of its outputs, the
+        supervisor's own, and the recorder's while it runs. (Not the graph's count: a node killed
+        earlier stays in it until its DDS lease runs out.)"""
+        recorder = int("recorder" in self.procs and self.procs["recorder"].running())
+        return {f"resume_wait_{t}": CONSUMERS.get(t, 0) + (t in WATCHED) + recorder for t in ("hip_targets", "cpg_state")}
 
     def _resume_file(self, attempt: int) -> str | None:
         """The last cpg_state and hip_targets of one stamp, and the operator's yaw in force, for the
