@@ -1,5 +1,6 @@
 """``huhr replay`` on the golden bags (bags/golden/): fresh controller nodes, fed the recorded
-sensors step by step, publish exactly what the recorded run's nodes published, bit for bit.
+sensors step by step, publish exactly what the recorded run's nodes published, bit for bit: as
+processes over DDS, and (``--in-process``) in the replay's own process without DDS.
 
 A changed gain is caught: with hip_motor.kp 10 % higher the replay exits 1 and names
 hip_efforts.effort, while the outputs upstream of the PD (gait_mode, cpg_state, hip_targets) stay
@@ -59,14 +60,19 @@ def test_the_golden_set_is_the_floor_the_transition_the_climb_and_a_yaw_step() -
     assert log_time in run.stepped["imu"] and 10.0 <= log_time / 1e9 <= 11.0
 
 
+MODES = {"processes": (), "in_process": ("--in-process",)}
+"""The nodes as processes over DDS (the default), and in the replay's process without DDS."""
+
+
+@pytest.mark.parametrize("mode", sorted(MODES))
 @pytest.mark.parametrize("name", NAMES)
-def test_a_golden_bag_replays_bit_for_bit(name: str, tmp_path: Path) -> None:
-    proc = _huhr("replay", str(GOLDEN / name), "--out", str(tmp_path))
+def test_a_golden_bag_replays_bit_for_bit(name: str, mode: str, tmp_path: Path) -> None:
+    proc = _huhr("replay", str(GOLDEN / name), "--out", str(tmp_path), *MODES[mode])
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     summary = json.loads((tmp_path / "replay.json").read_text())
-    print(f"\n{name}: {summary['steps']} steps, {summary['sim_s']:.2f} s of sim in {summary['wall_s']:.1f} s "
+    print(f"\n{name} ({mode}): {summary['steps']} steps, {summary['sim_s']:.2f} s of sim in {summary['wall_s']:.1f} s "
           f"({summary['speed']:.2f}x real time)")
-    assert summary["ok"] and summary["tolerance"] == 0.0
+    assert summary["ok"] and summary["tolerance"] == 0.0 and summary["in_process"] == (mode == "in_process")
     assert set(summary["topics"]) == set(OUTPUTS)
     for topic, t in summary["topics"].items():
         assert t["expected"] == t["actual"] == summary["steps"], topic  # one message per step, none lost or extra
@@ -74,11 +80,12 @@ def test_a_golden_bag_replays_bit_for_bit(name: str, tmp_path: Path) -> None:
     assert "max |diff|" in proc.stdout and "bit for bit" in proc.stdout
 
 
-def test_a_perturbed_gain_fails_the_replay_and_names_the_field(tmp_path: Path) -> None:
+@pytest.mark.parametrize("mode", sorted(MODES))
+def test_a_perturbed_gain_fails_the_replay_and_names_the_field(mode: str, tmp_path: Path) -> None:
     from huhr_core.params import load_params
 
     motor = load_params().hip_motor
-    proc = _huhr("replay", str(GOLDEN / "floor"), "--set", f"hip_motor.kp={motor.kp * 1.1!r}", "--out", str(tmp_path))
+    proc = _huhr("replay", str(GOLDEN / "floor"), "--set", f"hip_motor.kp={motor.kp * 1.1!r}", "--out", str(tmp_path), *MODES[mode])
     assert proc.returncode == 1, proc.stdout[-4000:] + proc.stderr[-4000:]
     assert "hip_efforts.effort" in proc.stderr and "Traceback" not in proc.stderr
     topics = json.loads((tmp_path / "replay.json").read_text())["topics"]

@@ -18,12 +18,14 @@ MEASUREMENTS:
    bridge, mode_switcher, cpg, hip_pd) and thrust (5 hops: ... allocator) stamped t_k, p50/p99
    (the bridge's ``latency_log``; the first WARMUP_STEPS steps are left out);
 6. **per-node compute**: from that run, each node's step callback less its publish calls
-   (``compute_only_*`` on /diagnostics), p50/p99 in µs;
+   (``compute_only_*`` on /diagnostics), p50/p99 in µs, and the p99 of its thread CPU time
+   (``cpu_p99_us``: without the time the other processes had the core);
 7. **recorder**: the highest aggregate rate of the stack's message mix (bench_peer blast) the
    recorder took with zero loss, msg/s and MB/s, and its CPU share (of one core) in item 4's
    recorded run;
 8. **replay**: huhr_bringup.replay on the golden bags (``bags/golden/``, or $HUHR_GOLDEN_DIR):
-   sim seconds per wall second (``--quick``: the first 50 steps of one bag).
+   sim seconds per wall second, with the nodes as processes over DDS and ``--in-process``
+   (``--quick``: the first 50 steps of one bag).
 
 Ratios to the floors: full-stack latency per hop against the raw ping-pong, and the full-stack
 real-time factor against the in-process one; these are the stable figures on a noisy machine.
@@ -382,6 +384,10 @@ def measure_realtime(b: Bench) -> None:
             raise BenchError(f"realtime: {name} reported no compute_only_* on /diagnostics (see {logs / (name + '.log')})") from None
         b.add(f"node_{name}_compute_p50_us", p50, "µs", f"{name}: step callback less publish, p50", 6)
         b.add(f"node_{name}_compute_p99_us", p99, "µs", f"{name}: step callback less publish, p99", 6, "<= 200 µs")
+        try:  # thread CPU time: the same callback without the time the OS gave other processes (2 cores, 6 processes)
+            b.add(f"node_{name}_cpu_p99_us", float(d["cpu_p99_us"]), "µs", f"{name}: step callback thread CPU time (with publish), p99", 6)
+        except (KeyError, ValueError):
+            raise BenchError(f"realtime: {name} reported no cpu_p99_us on /diagnostics (see {logs / (name + '.log')})") from None
         node_details[name] = {k: float(d[k]) for k in ("steps", "compute_p50_us", "compute_p99_us", "cpu_p50_us", "cpu_p99_us") if k in d}
     b.details["nodes"] = node_details
 
@@ -446,24 +452,26 @@ def measure_replay(b: Bench) -> None:
         raise BenchError(f"replay: no golden bags in {root} (run from the workspace root, or set HUHR_GOLDEN_DIR)")
     names = golden_names(root)[: b.sizes.replay_bags]
     work = b.fresh("replay")
-    sim_s = wall_s = 0.0
-    per_bag = {}
-    for name in names:
-        run = read_run(root / name)
-        scenario = scenario_file(run, None)
-        if b.sizes.replay_steps is not None:  # the first steps only: every topic, and the operator, cut there
-            keep = set(run.steps[: b.sizes.replay_steps])
-            run = dataclasses.replace(run, stepped={t: {s: d for s, d in v.items() if s in keep} for t, v in run.stepped.items()},
-                                      operator=[o for o in run.operator if o[0] <= max(keep)])
-        result = replay(run, b.params.source, scenario, {}, work / name / "logs", progress=False)
-        if result.problems or result.wall_s <= 0:
-            raise BenchError(f"replay of {name}: {'; '.join(result.problems) or 'no steps'}")
-        per_bag[name] = {"steps": result.steps, "sim_s": result.sim_s, "wall_s": result.wall_s, "speed": result.speed,
-                         "exact": result.ok(0.0)}
-        sim_s += result.sim_s
-        wall_s += result.wall_s
-    b.details["replay"] = per_bag
-    b.add("replay_speed", sim_s / wall_s, "x", f"huhr replay on {len(names)} golden bag(s), sim s per wall s", 8, ">= 20x")
+    for in_process, key, what in ((False, "replay_speed", "the nodes as processes over DDS"),
+                                  (True, "replay_in_process_speed", "--in-process: the nodes in one process, no DDS")):
+        sim_s = wall_s = 0.0
+        per_bag = {}
+        for name in names:
+            run = read_run(root / name)
+            scenario = scenario_file(run, None)
+            if b.sizes.replay_steps is not None:  # the first steps only: every topic, and the operator, cut there
+                keep = set(run.steps[: b.sizes.replay_steps])
+                run = dataclasses.replace(run, stepped={t: {s: d for s, d in v.items() if s in keep} for t, v in run.stepped.items()},
+                                          operator=[o for o in run.operator if o[0] <= max(keep)])
+            result = replay(run, b.params.source, scenario, {}, work / name / "logs", progress=False, in_process=in_process)
+            if result.problems or result.wall_s <= 0:
+                raise BenchError(f"replay of {name}: {'; '.join(result.problems) or 'no steps'}")
+            per_bag[name] = {"steps": result.steps, "sim_s": result.sim_s, "wall_s": result.wall_s, "speed": result.speed,
+                             "exact": result.ok(0.0)}
+            sim_s += result.sim_s
+            wall_s += result.wall_s
+        b.details[key.removesuffix("_speed")] = per_bag
+        b.add(key, sim_s / wall_s, "x", f"huhr replay on {len(names)} golden bag(s) ({what}), sim s per wall s", 8, ">= 20x")
 
 
 MEASUREMENTS: list[tuple[str, Callable[[Bench], None]]] = [

@@ -3,6 +3,7 @@
     huhr replay bags/golden/climb                       # exact: every output as recorded
     huhr replay bags/runs/paper --tolerance 1e-9 --out /tmp/replay
     huhr replay bags/golden/floor --set hip_motor.kp=11.0   # what a gain change does
+    huhr replay bags/golden/climb --in-process           # the same nodes in one process, no DDS (fast CI)
 
 1. Reads the bag (huhr_bringup.bagdata): the sensor topics ``imu``, ``joint_states``,
    ``wall_distance`` and ``/clock`` by stamp, the operator's ``desired_yaw`` by log time, and the
@@ -176,6 +177,22 @@ def _wrap(value: float) -> float:
     return float(value) if -math.pi < value <= math.pi else float(wrap_to_pi(value))
 
 
+def progress_line(stamp: int, steps: list[int], started: float, last_print: float) -> float:
+    """Print where the replay is, every 10 s of wall time; returns the time of the last line."""
+    now = time.monotonic()
+    if now - last_print <= 10.0:
+        return last_print
+    print(f"  replay: t = {stamp / 1e9:6.2f} / {steps[-1] / 1e9:g} s ({stamp / 1e9 / (now - started):.1f}x real time)", flush=True)
+    return now
+
+
+def finish_timing(result: ReplayResult, steps: list[int], started: float) -> None:
+    """The stepping loop's wall time, and the sim time it covered (the last step counts one period)."""
+    result.wall_s = time.monotonic() - started
+    period = steps[1] - steps[0] if len(steps) > 1 else 0
+    result.sim_s = (steps[-1] - steps[0] + period) / 1e9
+
+
 def _operator_schedule(run: RunBag, steps: list[int]) -> dict[int, list[tuple[str, bytes]]]:
     """Step index -> operator messages to send after its outputs: those logged at or after its
     stamp and before the next step's (before step 0: after step 0)."""
@@ -189,8 +206,16 @@ def _operator_schedule(run: RunBag, steps: list[int]) -> dict[int, list[tuple[st
 
 
 def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any], logs: Path,
-           step_timeout: float = STEP_TIMEOUT_S, progress: bool = True) -> ReplayResult:
-    """Run the four nodes on the bag's inputs and compare their outputs with the bag's."""
+           step_timeout: float = STEP_TIMEOUT_S, progress: bool = True, in_process: bool = False) -> ReplayResult:
+    """Run the four nodes on the bag's inputs and compare their outputs with the bag's: as
+    processes over DDS, or (``in_process``) in this process without DDS (huhr_bringup.replay_inprocess)."""
+    if in_process:
+        from huhr_bringup.replay_inprocess import replay_in_process
+
+        result = ReplayResult(diffs=[], steps=len(run.steps), sim_s=0.0, wall_s=0.0)
+        received = replay_in_process(run, params_file, scenario, overrides, result, MAX_TIMEOUTS, progress)
+        result.diffs = _diffs(run, received)
+        return result
     from rclpy.duration import Duration
     from rclpy.serialization import serialize_message
     from rosgraph_msgs.msg import Clock
@@ -276,14 +301,8 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
                 if value is not None and not graph.spin_until(
                         lambda v=value: _reported_yaw(diags["cpg"]) == v or bool(dead()), CONFIRM_TIMEOUT_S):
                     result.problems.append(f"the cpg node did not report desired_yaw {value!r} after t = {stamp / 1e9:.2f} s")
-            now = time.monotonic()
-            if progress and now - last_print > 10.0:
-                last_print = now
-                print(f"  replay: t = {stamp / 1e9:6.2f} / {steps[-1] / 1e9:g} s ({stamp / 1e9 / (now - started):.1f}x real time)",
-                      flush=True)
-        result.wall_s = time.monotonic() - started
-        period = steps[1] - steps[0] if len(steps) > 1 else 0
-        result.sim_s = (steps[-1] - steps[0] + period) / 1e9
+            last_print = progress_line(stamp, steps, started, last_print) if progress else last_print
+        finish_timing(result, steps, started)
         graph.spin_for(0.3)  # late or extra messages
         for n in dead():
             result.problems.append(f"{n}: died with status {procs[n].proc.returncode} during the replay (see {procs[n].log})")
@@ -291,12 +310,16 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
         for p in procs.values():
             p.stop()
         graph.close()
-    for t in outputs:
-        expected_msgs = {s: decode(run, t, data) for s, data in run.stepped[t].items()}
-        result.diffs.append(compare_topic(t, expected_msgs, received[t]))
+    result.diffs = _diffs(run, received)
     for t, n in extra_copies.items():
         result.problems.append(f"{t}: {n} messages published twice for the same stamp")
     return result
+
+
+def _diffs(run: RunBag, received: dict[str, dict[int, Any]]) -> list[TopicDiff]:
+    """Field-by-field differences of each output topic the bag has, against what the nodes published."""
+    return [compare_topic(t, {s: decode(run, t, data) for s, data in run.stepped[t].items()}, received[t])
+            for t in OUTPUTS if t in run.stepped]
 
 
 _OUTPUT_TYPES = {"gait_mode": "GaitMode", "cpg_state": "CpgState", "hip_targets": "HipTargets", "hip_efforts": "HipEfforts",
@@ -323,7 +346,8 @@ def _check_tolerance(text: str) -> float:
 
 
 def run_replay(bag: str, tolerance: float = 0.0, out: str | None = None, scenario: str | None = None, params: str | None = None,
-               overrides: list[str] | None = None, namespace: str | None = None, step_timeout: float = STEP_TIMEOUT_S) -> int:
+               overrides: list[str] | None = None, namespace: str | None = None, step_timeout: float = STEP_TIMEOUT_S,
+               in_process: bool = False) -> int:
     """``huhr replay``: prints the table and returns the exit code (0 or 1); raises HuhrError (exit 2)."""
     run = read_run(bag, namespace)
     scen = scenario_file(run, scenario)
@@ -336,19 +360,20 @@ def run_replay(bag: str, tolerance: float = 0.0, out: str | None = None, scenari
     out_dir = Path(out) if out else Path(tempfile.mkdtemp(prefix="huhr_replay_"))
     print(f"huhr replay: {run.path} ({len(run.steps)} steps to t = {run.steps[-1] / 1e9:g} s, "
           f"{len(run.operator)} operator commands), scenario {scen}, params {params_file}"
-          + (f", set {', '.join(f'{k}={v!r}' for k, v in values.items())}" if values else ""), flush=True)
+          + (f", set {', '.join(f'{k}={v!r}' for k, v in values.items())}" if values else "")
+          + (", nodes in this process (no DDS)" if in_process else ""), flush=True)
     for note in notes:
         print(f"  note: {note}")
     if missing:
         print(f"  note: the bag has no {', '.join(missing)}: not compared")
-    result = replay(run, params_file, scen, values, out_dir / "logs", step_timeout)
+    result = replay(run, params_file, scen, values, out_dir / "logs", step_timeout, in_process=in_process)
     text = table(result.diffs, tolerance)
     print(text)
     print(f"  {result.steps} steps, {result.sim_s:.2f} s of sim in {result.wall_s:.1f} s wall ({result.speed:.2f}x real time)")
     (out_dir / "replay.txt").write_text(text + "\n")
     summary = {
         "bag": str(run.path), "scenario": scen, "params_file": params_file, "overrides": values, "tolerance": tolerance,
-        "steps": result.steps, "sim_s": result.sim_s, "wall_s": result.wall_s, "speed": result.speed,
+        "in_process": in_process, "steps": result.steps, "sim_s": result.sim_s, "wall_s": result.wall_s, "speed": result.speed,
         "ok": result.ok(tolerance), "problems": result.problems, "timeouts_s": [s / 1e9 for s in result.timeouts],
         "topics": {d.topic: {"expected": d.expected, "actual": d.actual, "missing": len(d.missing), "extra": len(d.extra),
                              "max_abs": {f.name: f.max_abs for f in d.fields}} for d in result.diffs},
@@ -367,7 +392,8 @@ def run_replay(bag: str, tolerance: float = 0.0, out: str | None = None, scenari
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    return run_replay(args.bag, args.tolerance, args.out, args.scenario, args.params, args.set, args.namespace, args.step_timeout)
+    return run_replay(args.bag, args.tolerance, args.out, args.scenario, args.params, args.set, args.namespace, args.step_timeout,
+                      args.in_process)
 
 
 def add_parser(sub: Any) -> None:
@@ -383,4 +409,7 @@ def add_parser(sub: Any) -> None:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override one parameter, e.g. hip_motor.kp=11.0")
     r.add_argument("--namespace", default=None, help="the robot's namespace in the bag (default: found from the bag)")
     r.add_argument("--step-timeout", type=float, default=STEP_TIMEOUT_S, help="wall seconds to wait for one step's outputs")
+    r.add_argument("--in-process", action="store_true",
+                   help="run the four nodes in this process and hand their messages over without DDS (the node code "
+                        "and huhr_core at computation speed; the default runs them as processes over DDS)")
     r.set_defaults(func=_cmd)

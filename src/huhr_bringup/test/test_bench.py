@@ -24,8 +24,9 @@ FIGURES = [
     "lockstep_rtf", "lockstep_recorded_rtf",
     *[f"realtime_sensor_to_{k}_{p}_us" for k in ("command", "hip_efforts", "thrust") for p in ("p50", "p99")],
     *[f"node_{n}_compute_{p}_us" for n in ("mode_switcher", "cpg", "hip_pd", "allocator") for p in ("p50", "p99")],
+    *[f"node_{n}_cpu_p99_us" for n in ("mode_switcher", "cpg", "hip_pd", "allocator")],
     "recorder_cpu_share", "recorder_cpu_fraction_of_stack", "recorder_lossless_msg_per_s", "recorder_lossless_mb_per_s",
-    "replay_speed",
+    "replay_speed", "replay_in_process_speed",
 ]
 RATIOS = [
     "lockstep_rtf_vs_inprocess", "lockstep_recorded_rtf_vs_inprocess", "inprocess_rtf_vs_physics",
