@@ -38,9 +38,10 @@ def pd_torque(
     keeps its last valid command instead.
     """
     arrays = [np.asarray(a, dtype=float) for a in (q_desired, dq_desired, q, dq)]
-    for name, a in zip(("q_desired", "dq_desired", "q", "dq"), arrays):
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name} must be finite, got {a}")
     qd, dqd, qm, dqm = arrays
-    tau = kp * position_error(qd, qm) + kd * (dqd - dqm)
-    return np.clip(tau, -effort_limit, effort_limit)
+    if not np.isfinite(qd + dqd + qm + dqm).all():  # one check for the four; only then find which (or an overflow)
+        for name, a in zip(("q_desired", "dq_desired", "q", "dq"), arrays):
+            if not np.isfinite(a).all():
+                raise ValueError(f"{name} must be finite, got {a}")
+    tau = kp * wrap_to_pi(qd - qm) + kd * (dqd - dqm)  # position_error
+    return np.minimum(np.maximum(tau, -effort_limit), effort_limit)  # np.clip, cheaper

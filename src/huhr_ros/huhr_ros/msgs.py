@@ -53,9 +53,10 @@ def _finite(values: Any, n: int, what: str) -> tuple[np.ndarray | None, str]:
         return None, f"{what}: not an array of numbers"
     if a.size != n:
         return None, f"{what}: expected {n} values, got {a.size}"
-    bad = np.flatnonzero(~np.isfinite(a))
-    if bad.size:
-        return None, f"{what}[{int(bad[0])}] = {a[bad[0]]!r} is not finite"
+    finite = np.isfinite(a)
+    if not finite.all():
+        bad = int(np.flatnonzero(~finite)[0])
+        return None, f"{what}[{bad}] = {a[bad]!r} is not finite"
     return a, ""
 
 
