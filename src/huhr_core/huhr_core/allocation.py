@@ -78,17 +78,17 @@ class Allocator:
         scaled down as a whole (direction preserved) to fit the thrust that is left.
         """
         w = np.asarray(wrench, dtype=float).reshape(6)
-        if not np.all(np.isfinite(w)):
+        if not np.isfinite(w).all():
             raise ValueError(f"wrench request must be finite, got {w}")
         u = np.zeros(self.n) if preset is None else np.asarray(preset, dtype=float).reshape(self.n)
-        if not np.all(np.isfinite(u)):
+        if not np.isfinite(u).all():
             raise ValueError(f"preset thrust must be finite, got {u}")
-        u = np.clip(u, -self.limit, self.limit)
+        u = np.minimum(np.maximum(u, -self.limit), self.limit)  # np.clip, cheaper
         requested = w + self.effectiveness @ u
         for axes, pinv_axes in self._group_pinv:
             du = pinv_axes @ w[axes]
             u = u + self._fit(u, du) * du
-        u = np.clip(u, -self.limit, self.limit)
+        u = np.minimum(np.maximum(u, -self.limit), self.limit)
         saturated = np.abs(u) >= self.limit * (1.0 - 1e-9)
         unallocated = requested - self.effectiveness @ u
         return AllocationResult(thrust=u, saturated=saturated, requested=requested, unallocated=unallocated)
@@ -96,7 +96,7 @@ class Allocator:
     def _fit(self, u: NDArray[np.float64], du: NDArray[np.float64]) -> float:
         """Largest s in [0, 1] with |u + s du| <= limit for every thruster."""
         s = 1.0
-        for uj, dj in zip(u, du):
+        for uj, dj in zip(u.tolist(), du.tolist()):  # Python floats: the same arithmetic, without numpy scalars
             if dj > 0.0:
                 s = min(s, (self.limit - uj) / dj)
             elif dj < 0.0:

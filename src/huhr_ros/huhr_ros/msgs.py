@@ -201,9 +201,7 @@ def fill_hip_targets(msg: Any, out: Any) -> Any:
 
 
 def _fill_wrench(w: Any, paper: np.ndarray) -> None:
-    ros = wrench_to_ros(paper)
-    w.force.x, w.force.y, w.force.z = (float(v) for v in ros[:3])
-    w.torque.x, w.torque.y, w.torque.z = (float(v) for v in ros[3:])
+    w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z = wrench_to_ros(paper).tolist()
 
 
 def fill_thruster_command(msg: Any, result: Any) -> Any:
