@@ -84,7 +84,7 @@ class Sizes:
     replay_bags: int | None
 
 
-FULL = Sizes(pings=5000, physics_steps=3500, sim_s=None, realtime_s=30.0, recorder_rates=(2000, 5000, 10000, 20000, 40000),
+FULL = Sizes(pings=5000, physics_steps=3500, sim_s=None, realtime_s=30.0, recorder_rates=(2000, 5000, 10000, 12500, 15000, 20000, 40000),
              recorder_seconds=3.0, replay_steps=None, replay_bags=None)
 QUICK = Sizes(pings=300, physics_steps=100, sim_s=2.0, realtime_s=2.0, recorder_rates=(1000, 3000), recorder_seconds=0.5,
               replay_steps=50, replay_bags=1)
