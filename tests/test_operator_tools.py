@@ -3,11 +3,13 @@ each from a separate process, as an operator would run them.
 
 The stack is the sim bridge in lockstep and the four controller nodes on a short climb (the
 paper's vertical wall 0.55 m ahead). Lockstep runs as fast as the nodes compute, so for the yaw
-command the test does what ``huhr run`` does: it pauses the bridge (std_srvs/Trigger ``pause``)
-once the robot has climbed on the wall for a second, runs ``huhr yaw 0.4`` and resumes. The
-command then lands between two steps however long the tool takes to start; on a real robot it
-lands whenever it comes. The ground-truth heading on the wall (in the wall plane: 0 = straight
-up) must follow: after settling, its mean error to 0.4 rad is under 0.2 rad.
+command the test does what ``huhr run`` does: the bridge pauses itself at t = YAW_AT_S (its
+``pause_at``; the robot has been climbing since 4.3 s), the test runs ``huhr yaw 0.4`` and resumes
+the bridge. The command then lands at the same step of the same deterministic run every time,
+however long the tool takes to start (it used to pause at a wall-clock moment, 14-18 s of sim
+time, and the turn 6-9 s later was once too slow for the bound); on a real robot it lands
+whenever it comes. The ground-truth heading on the wall (in the wall plane: 0 = straight up)
+must follow: after settling, its mean error to 0.4 rad is under 0.2 rad.
 """
 
 from __future__ import annotations
@@ -34,10 +36,11 @@ start: {{yaw: 0.0}}
 desired_yaw: 0.0
 duration: 60.0
 """
-ON_WALL_BY_S = 30.0
-"""Sim seconds by which the robot must be climbing (CLIMB on plane 1)."""
+YAW_AT_S = 20.0
+"""Sim seconds at which the bridge pauses (pause_at) and ``huhr yaw`` is sent."""
 CLIMB_BEFORE_S = 1.0
-"""Sim seconds of climbing before the yaw command."""
+"""Sim seconds of climbing (CLIMB on plane 1) at least before the yaw command."""
+PERIOD_NS = 20_000_000
 SETTLE_S = 6.0
 MEASURE_S = 3.0
 """The heading error is averaged over [t_cmd + SETTLE_S, t_cmd + SETTLE_S + MEASURE_S]."""
@@ -60,6 +63,8 @@ def _popen(*args: str) -> subprocess.Popen:
 def stack(tmp_path_factory):
     """Run the stack; ``huhr topics`` and ``huhr echo`` while it walks, ``huhr yaw`` on the wall."""
     from nav_msgs.msg import Odometry
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
     from std_srvs.srv import Trigger
 
     from huhr_bringup.run import CONSUMERS, INPUTS, NODES, connected, start_controllers
@@ -98,6 +103,12 @@ def stack(tmp_path_factory):
         truth.clear()
         modes.clear()
         call("reset")
+        # The bridge pauses itself at a fixed step (its pause_at, as huhr run does for an operator
+        # command), so that the command lands at the same step of a deterministic run every time.
+        set_params = graph.node.create_client(SetParameters, f"{ns}/sim_bridge/set_parameters")
+        future = set_params.call_async(SetParameters.Request(parameters=[Parameter(
+            name="pause_at", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=YAW_AT_S))]))
+        assert graph.spin_until(future.done, 20.0) and future.result().results[0].successful, bridge.output()
         # while it walks: huhr topics and huhr echo, each its own process
         helpers = [_popen("topics", "--window", str(TOPICS_WINDOW_S)), _popen("echo", "gait_mode", "--namespace", ns, "--count", "3",
                                                                                 "--timeout", "30")]
@@ -108,16 +119,15 @@ def stack(tmp_path_factory):
             on = [s for s, m in modes.items() if m == (0, 1)]
             return min(on) if on else None
 
-        def ready_for_yaw() -> bool:
-            since = climbing_since()
-            return (since is not None and max(truth, default=0) >= since + CLIMB_BEFORE_S * 1e9) or \
-                max(truth, default=0) >= ON_WALL_BY_S * 1e9 or not bridge.running()
-
-        assert graph.spin_until(ready_for_yaw, RUN_TIMEOUT) and bridge.running(), bridge.output()[-2000:]
-        assert climbing_since() is not None, f"not climbing by t = {ON_WALL_BY_S} s: {sorted(set(modes.values()))}"
-        call("pause")
-        graph.spin_for(0.2)
+        paused_at = round(YAW_AT_S * 1e9) - PERIOD_NS  # the last step before pause_at
+        assert graph.spin_until(lambda: max(truth, default=0) >= paused_at or not bridge.running(), RUN_TIMEOUT), \
+            bridge.output()[-2000:]
+        graph.spin_for(0.5)
         t_cmd = max(truth)
+        assert t_cmd == paused_at, (t_cmd, paused_at)  # held there
+        since = climbing_since()
+        assert since is not None and since + CLIMB_BEFORE_S * 1e9 <= t_cmd, \
+            f"not climbing {CLIMB_BEFORE_S} s before t = {YAW_AT_S} s: {sorted(set(modes.values()))}"
         yaw = _huhr("yaw", repr(YAW), "--namespace", ns, "--timeout", "30")
         confirmed = graph.spin_until(lambda: diags["cpg"].latest.get("desired_yaw") == repr(YAW), 10.0)
         call("resume")

@@ -40,6 +40,10 @@ SETTLED_S = 1.0
 """``huhr topics``: the graph is taken as complete once unchanged for this long (after the minimum)."""
 DRAIN_S = 0.5
 """``huhr topics``: spin this long after the window for messages published in it but not yet taken."""
+MATCH_SETTLE_S = 0.5
+"""``huhr topics``: wait this long after its subscriptions see every publisher, before the window
+opens (the publishers' side of the matching comes later; without it, a 1 s window once counted
+32 thrust commands against 77 IMU samples of a lockstep run)."""
 NAMES_S = 2.0
 """``huhr yaw``: at most this long to learn the names of the nodes that got the command."""
 
@@ -222,9 +226,11 @@ def topics(window: float = 2.0) -> int:
                 continue
             counts[name] = 0
             subs[name] = graph.node.create_subscription(cls, name, counter(name), _qos_for(graph.node, name, depth=100), raw=True)
-        # every publisher matched to the new subscriptions before the window opens
+        # every publisher matched to the new subscriptions before the window opens; then a little
+        # longer, because a reader sees the writer before the writer has matched the reader and sends
         graph.spin_until(lambda: all(sub.get_publisher_count() >= graph.node.count_publishers(n) for n, sub in subs.items()),
                          DISCOVERY_S[1])
+        graph.spin_for(MATCH_SETTLE_S)
         window_ns[:] = [time.time_ns(), time.time_ns() + round(window * 1e9)]
         graph.spin_for(window + DRAIN_S)
         elapsed = window
