@@ -31,8 +31,8 @@ restarts a crashed cpg node), the network starts from that state (u, v, cycles, 
 held support angles from its targets, and the first step repeats those targets exactly. It goes
 on repeating them (the network frozen) until ``hip_targets`` and ``cpg_state`` have the
 subscriptions ``resume_wait_hip_targets`` / ``resume_wait_cpg_state`` ask for (``huhr run`` passes
-the counts it sees), at most RESUME_WAIT_MAX_S of sim time: a consumer that discovers the new
-publisher late would otherwise miss the held step and see the gait jump ahead.
+the number of consumers its stack has), at most RESUME_WAIT_MAX_S of sim time: a consumer that
+discovers the new publisher late would otherwise miss the held step and see the gait jump ahead.
 
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
   subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64),
