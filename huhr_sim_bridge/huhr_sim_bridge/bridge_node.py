@@ -86,8 +86,8 @@ TIMING_WINDOW = 2000
 LATENCY_PENDING = 256
 """Published steps whose commands are still matched to their publish time (older ones are dropped)."""
 COMMAND_TOPICS = ("hip_efforts", "thrust")
-RUNTIME_RANGES = {"lockstep_timeout": (0.001, 600.0), "min_step_wall": (0.0, 600.0), "pause_at": (-1.0, 1.0e9)}
-"""The parameters that may be set while running, and their ranges (s)."""
+RUNTIME_PARAMETERS = ("lockstep_timeout", "min_step_wall", "pause_at")
+"""The parameters that may be set while running (their ranges: the parameter table's descriptors)."""
 
 QOS_RELIABLE_10 = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
@@ -214,10 +214,15 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
             "must be true or false", "",
         ),
     }
-    table["lockstep_timeout"][1].read_only = False
-    table["min_step_wall"][1].read_only = False
-    table["pause_at"][1].read_only = False
+    for name in RUNTIME_PARAMETERS:
+        table[name][1].read_only = False
     return table
+
+
+def runtime_ranges() -> dict[str, tuple[float, float]]:
+    """(lo, hi) of each parameter that may be set while running, from its descriptor."""
+    table = _parameter_table()
+    return {n: (r.from_value, r.to_value) for n in RUNTIME_PARAMETERS for r in table[n][1].floating_point_range}
 
 
 def declare_and_read(node: Node) -> BridgeConfig:
@@ -335,6 +340,7 @@ class SimBridge(Node):
         self.scenario = scenario
         self.hold = CommandHold(params)
         self._pause_at_ns = round(cfg.pause_at * 1e9) if cfg.pause_at >= 0 else None
+        self._runtime_ranges = runtime_ranges()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         try:
             self._period_ns = convert.period_ns(self.sim.control_period)
@@ -370,8 +376,8 @@ class SimBridge(Node):
 
         changes = {}
         for p in params:  # check them all first: a request that fails changes nothing
-            if p.name in RUNTIME_RANGES:
-                lo, hi = RUNTIME_RANGES[p.name]
+            if p.name in self._runtime_ranges:
+                lo, hi = self._runtime_ranges[p.name]
                 if isinstance(p.value, bool) or not isinstance(p.value, float) or not lo <= p.value <= hi:
                     return SetParametersResult(successful=False, reason=f"{p.name} must be a float in [{lo:g}, {hi:g}] s, got {p.value!r}")
                 changes[p.name] = p.value

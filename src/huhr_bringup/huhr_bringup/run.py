@@ -51,7 +51,7 @@ from tqdm import tqdm
 
 from huhr_core.errors import HuhrError
 from huhr_core.params import Params
-from huhr_core.scenario import Scenario
+from huhr_core.scenario import KILLABLE, Scenario
 
 NODES = {
     "mode_switcher": "huhr_cpg.mode_switcher_node",
@@ -80,8 +80,8 @@ FAULT_STEP_WALL = 0.2
 steady 0.1x real time, whether the safe outputs come at once or not at all."""
 OUTPUTS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
 """The collected topic that shows a restarted node is back (hip_pd and the recorder: diagnostics)."""
-RESTARTABLE = ("mode_switcher", "cpg", "hip_pd", "allocator", "recorder")
-"""What the supervisor restarts (the bridge is the robot)."""
+RESTARTABLE = KILLABLE
+"""What the supervisor restarts (the bridge is the robot): the processes a scenario may kill."""
 JOIN_TIMEOUT_S = 30.0
 """The nodes' join_timeout here: in lockstep (and in ``huhr replay``) every exactly stamped input
 does come, however loaded the machine; the default 1 s would drop a step whose input is late."""
@@ -201,7 +201,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
         recording = record and importlib.util.find_spec("huhr_bringup.recorder") is not None
         if recording:
             procs["recorder"] = _start_recorder(out, logs, namespace, env)
-        expected = {t: CONSUMERS.get(t, 0) + (t in WATCHED) + int(recording) for t in set(CONSUMERS) | set(WATCHED)}
+        expected = expected_subscriptions(set(CONSUMERS) | set(WATCHED), recording)
 
         def ready() -> bool:
             return connected(graph, diags, namespace, expected)
@@ -268,6 +268,12 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     run.pitch = np.array([body_attitude(q, 0.0).pitch for q in run.orientation])
     figures.write_figures(run, out, scenario.starts)
     return table
+
+
+def expected_subscriptions(topics: Any, recording: bool) -> dict[str, int]:
+    """The subscriptions ``huhr run``'s stack has on each topic: its nodes' (CONSUMERS), the
+    supervisor's own (WATCHED) and the recorder's when it records."""
+    return {t: CONSUMERS.get(t, 0) + (t in WATCHED) + int(recording) for t in topics}
 
 
 def start_controllers(logs: Path, namespace: str, params: Mapping[str, Any], env: Mapping[str, str]) -> dict[str, Any]:
@@ -432,8 +438,8 @@ class _Supervisor:
         """The subscriptions a restarted cpg node waits for: the stack's consumers of its outputs, the
         supervisor's own, and the recorder's while it runs. (Not the graph's count: a node killed
         earlier stays in it until its DDS lease runs out.)"""
-        recorder = int("recorder" in self.procs and self.procs["recorder"].running())
-        return {f"resume_wait_{t}": CONSUMERS.get(t, 0) + (t in WATCHED) + recorder for t in ("hip_targets", "cpg_state")}
+        recording = "recorder" in self.procs and self.procs["recorder"].running()
+        return {f"resume_wait_{t}": n for t, n in expected_subscriptions(("hip_targets", "cpg_state"), recording).items()}
 
     def _resume_file(self, attempt: int) -> str | None:
         """The last cpg_state and hip_targets of one stamp, and the operator's yaw in force, for the

@@ -28,6 +28,8 @@ CLIMB = 0
 TRANSITION = 1
 MIDDLE_LEGS = (2, 3)
 REAR_LEGS = (4, 5)
+PITCH_MATCH = 1e-9
+"""rad: a plane pitch read back (a GaitMode, a resume file) must equal the scenario's to this."""
 
 
 @dataclass(frozen=True)
@@ -77,7 +79,7 @@ class ModeSwitcher:
         if mode not in (CLIMB, TRANSITION) or not 0 <= k < len(self.pitches) or (mode == TRANSITION and k + 1 >= len(self.pitches)):
             raise ValueError(f"mode {mode} on plane {wall_index} does not fit {len(self.pitches)} planes")
         legs = np.asarray(leg_wall_pitch, dtype=float)
-        if legs.shape != (N_LEGS,) or not all(any(abs(x - p) < 1e-9 for p in self.pitches) for x in legs):
+        if legs.shape != (N_LEGS,) or not all(any(abs(x - p) <= PITCH_MATCH for p in self.pitches) for x in legs):
             raise ValueError(f"leg_wall_pitch {legs.tolist()} must be 6 of the planes' pitches {self.pitches}")
         self.k, self.mode, self.legs = k, int(mode), legs.copy()
 

@@ -15,15 +15,13 @@ import numpy as np
 from builtin_interfaces.msg import Time
 
 from huhr_core.frames import wrench_to_ros
-from huhr_core.mode import CLIMB, TRANSITION, ModeOutput
+from huhr_core.mode import CLIMB, PITCH_MATCH, TRANSITION, ModeOutput
 
 NS_PER_S = 1_000_000_000
 JOINT_NAMES = tuple(f"hip_{i}" for i in range(1, 7))
 N_LEGS = 6
 N_THRUSTERS = 8
 BASE_FRAME = "base_link"
-PITCH_MATCH = 1e-9
-"""rad: a GaitMode's wall_pitch must equal the scenario's plane pitch to this."""
 
 
 # --- time ---
