@@ -70,6 +70,7 @@
       heading_filter: 0.5             # s, low-pass on the heading error of (19) (IMU yaw noise 1 deg RMS), chosen
       max_desired_yaw: 12.5664        # rad, |desired_yaw| accepted up to two turns (then wrapped); 1e9 is a mistake, rejected; chosen
       desired_yaw_rate: 0.5           # rad/s, slew of a commanded heading change (a step of 0.4 rad takes 0.8 s), chosen
+      timing: 0                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (README, "Against stance slip")
     control:
       period: 0.02                    # s, control step, paper
       k_phi: 10.0                     # k_phi of (16), N m/rad, paper

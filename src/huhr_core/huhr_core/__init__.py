@@ -17,7 +17,7 @@ for Wall Climbing and Transition") lives:
 | (10)       | rear hip travel b                           | leg.rear_hip_travel                          |
 | (11)       | support angle on the next plane             | leg.next_plane_support_angle                 |
 | (12), (13) | Hopf network with coupling                  | hopf.HopfNetwork                             |
-| (14), (18) | aperiodic and climbing mapping              | gait.hip_targets                             |
+| (14), (18) | aperiodic and climbing mapping              | gait.hip_targets, gait.hip_targets_uniform   |
 | (15)       | hip PD                                      | pd.pd_torque                                 |
 | (16)       | roll moment M_Tx = -k_phi phi               | allocation.wrench_request                    |
 | (19), (20) | support angle from the yaw error, M(i)      | gait.support_angle_from_yaw, geometry.side_sign |

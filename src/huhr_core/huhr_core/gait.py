@@ -11,9 +11,31 @@ assumes R = 1, notes section 3):
 position and zero slope. Over a swing the target advances theta_ti, so with Delta theta_i = 0 and
 theta_ti = 2 pi - theta_si each cycle advances exactly 2 pi. The targets here are unwrapped:
 2 pi times the oscillator's completed cycles is added, so q^d is continuous and increasing.
+
+Beyond the paper, ``gait.timing`` = 1 (``UNIFORM``) keeps (14)'s branches, end points, theta_si,
+theta_ti and Delta theta_i, and changes only when within a half-cycle the leg gets where
+(``hip_targets_uniform``). With the oscillator phase phi_i = atan2(v_i, u_i):
+
+    stance (v_i <= 0, phi_i in [-pi, 0]):  q_i^d = theta_si/2 (1 + 2 phi_i/pi) + pi - Delta theta_i
+    swing  (v_i > 0, x_i = phi_i/pi in (0, 1)):  q_i^d = theta_si/2 + H_i(x_i) + pi - Delta theta_i
+
+H_i is the cubic Hermite curve from 0 to theta_ti whose slopes (per unit x) are theta_si at
+lift-off and theta_li = max(2 (2 pi - theta_ti) - theta_si, 0) at touchdown. With
+theta_ti = 2 pi - (theta_si + theta_si,next)/2 + k Delta theta_i (``swing_angle``), theta_li is
+theta_si,next - 2 k Delta theta_i: on one plane, exactly the stance the swing lands on; in a
+transition, the swing correction k Delta theta_i of theta_ti also slows the landing of a leg
+bound for the plane ahead (Delta theta_i > 0). So the stance leg turns at the constant rate
+theta_si phi_dot / pi, and the swing lifts off and lands at the speed of the stance it leaves
+and of the one it starts: q^d and its rate are continuous (C1) at both switches. As printed,
+sin(pi/2 u_i) stops the stance leg at both ends and runs it fastest mid-stance, while the body,
+carried by its inertia and the other tripod, keeps moving: the legs then skid at every
+touchdown (README, "Against stance slip"). H_i' is a concave parabola (theta_ti > pi) with
+non-negative end values, so the uniform target never runs backwards either.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +43,11 @@ from numpy.typing import ArrayLike, NDArray
 from huhr_core.angles import wrap_to_pi
 from huhr_core.geometry import side_sign
 from huhr_core.leg import next_plane_support_angle
+
+PAPER = 0
+"""gait.timing: (14) as printed, sin(pi/2 u_i) within each half-cycle."""
+UNIFORM = 1
+"""gait.timing: the same end points on a uniform timing law (module docstring)."""
 
 
 def delta_theta(leg_wall_pitch: ArrayLike, theta: float) -> NDArray[np.float64]:
@@ -111,3 +138,43 @@ def hip_targets(
     q = np.where(stance, q_stance, q_swing) + 2.0 * np.pi * np.asarray(cycles, dtype=float)
     dq = np.where(stance, 0.5 * ts * slope, -0.5 * tt * slope)
     return q, dq
+
+
+def hip_targets_uniform(
+    u: ArrayLike,
+    v: ArrayLike,
+    du: ArrayLike,
+    dv: ArrayLike,
+    theta_s: ArrayLike,
+    theta_t: ArrayLike,
+    delta: ArrayLike,
+    cycles: ArrayLike,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Unwrapped desired hip angles and rates of (14) (or (18) with delta = 0) on the uniform
+    timing law of the module docstring (``gait.timing`` = UNIFORM, beyond the paper).
+
+    u, v: oscillator states; du, dv: their rates from (12); cycles: completed cycles per leg.
+    The phase rate is (u dv - v du) / (u^2 + v^2). Returns (q^d, dq^d/dt), rad and rad/s.
+    """
+    two_pi = 2.0 * math.pi
+    legs = zip(*(np.asarray(a, dtype=float).ravel().tolist() for a in (u, v, du, dv, theta_s, theta_t, delta, cycles)))
+    q, dq = [], []
+    for ui, vi, dui, dvi, ts, tt, di, ci in legs:  # six legs: Python floats beat a dozen numpy calls
+        r2 = ui * ui + vi * vi
+        rate = (ui * dvi - vi * dui) / r2 if r2 > 0.0 else 0.0
+        phi = math.atan2(vi, ui)
+        base = math.pi - di + two_pi * ci
+        if vi <= 0.0:  # stance; v = 0, u < 0 gives phi = +pi: the stance start, -pi
+            if phi > 0.0:
+                phi -= two_pi
+            q.append(base + 0.5 * ts * (1.0 + 2.0 * phi / math.pi))
+            dq.append(ts * rate / math.pi)
+        else:
+            land = max(2.0 * (two_pi - tt) - ts, 0.0)  # theta_li
+            x = phi / math.pi
+            x2 = x * x
+            h = tt * (3.0 * x2 - 2.0 * x2 * x) + ts * (x2 * x - 2.0 * x2 + x) + land * (x2 * x - x2)
+            dh = tt * (6.0 * x - 6.0 * x2) + ts * (3.0 * x2 - 4.0 * x + 1.0) + land * (3.0 * x2 - 2.0 * x)
+            q.append(base + 0.5 * ts + h)
+            dq.append(dh * rate / math.pi)
+    return np.array(q), np.array(dq)

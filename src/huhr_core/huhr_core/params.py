@@ -128,6 +128,8 @@ class Gait:
     heading_filter: float = spec("s", "time constant of the low-pass on the heading error fed to (19); 0 = none", ge=0, le=10)
     max_desired_yaw: float = spec("rad", "largest |psi_d| an operator may send; beyond it the command is rejected", gt=0, le=100)
     desired_yaw_rate: float = spec("rad/s", "fastest change of the psi_d that (19) uses, in sim time: a step command slews", gt=0)
+    timing: int = spec("-", "timing law of (14)/(18) within each half-cycle: 0 = as printed, sin(pi/2 u_i); 1 = uniform in "
+                       "the oscillator phase, constant stance speed and C1 swing (huhr_core.gait)", ge=0, le=1)
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ ROS-free and driven only by time-stamped inputs: ``update(t, ...)`` advances the
 sim-time difference to the previous call, then maps the oscillator state to hip targets. The
 same stamps give the same targets, so a replayed bag reproduces them exactly.
 
-Two refinements of the paper, both to keep the stance legs from slipping (README, "Decisions"):
+Refinements of the paper, all to keep the stance legs from slipping (README, "Decisions"):
 
 - The heading error of (19) is low-pass filtered (``gait.heading_filter``): the IMU's 1 deg RMS
   yaw noise times k_psi = 4 would otherwise shake theta_si by 0.07 rad every step.
@@ -14,6 +14,8 @@ Two refinements of the paper, both to keep the stance legs from slipping (README
   swing re-evaluates it continuously and lands on it through theta_ti (huhr_core.gait.swing_angle
   with ``theta_s_next``). As printed, (14) changes theta_si mid-stance, which moves the target
   of a leg that stands on the ground by Delta theta_s / 2 sin(pi/2 u_i): the leg then skids.
+- ``gait.timing`` = 1 runs (14)/(18) on a uniform timing law: constant stance speed, and a
+  swing that lifts off and lands at stance speed (huhr_core.gait, ``hip_targets_uniform``).
 """
 
 from __future__ import annotations
@@ -26,7 +28,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from huhr_core.angles import wrap_to_pi
-from huhr_core.gait import delta_theta, hip_targets, support_angle_from_error, support_angles_on_planes, swing_angle
+from huhr_core.gait import (
+    UNIFORM,
+    delta_theta,
+    hip_targets,
+    hip_targets_uniform,
+    support_angle_from_error,
+    support_angles_on_planes,
+    swing_angle,
+)
 from huhr_core.hopf import HopfNetwork
 from huhr_core.params import Params
 
@@ -100,8 +110,11 @@ class GaitPlanner:
         self.was_stance = stance.copy()
         ts = self.held_support.copy()
         tt = swing_angle(ts, delta, g.k, theta_s_next=ts_now)
-        du = net.derivative(net.state)[:, 0] if not self.frozen else np.zeros(6)
-        q, dq = hip_targets(net.state[:, 0], net.state[:, 1], du, net.radius, ts, tt, delta, net.cycles)
+        rates = net.derivative(net.state) if not self.frozen else np.zeros((6, 2))
+        if g.timing == UNIFORM:
+            q, dq = hip_targets_uniform(net.state[:, 0], net.state[:, 1], rates[:, 0], rates[:, 1], ts, tt, delta, net.cycles)
+        else:
+            q, dq = hip_targets(net.state[:, 0], net.state[:, 1], rates[:, 0], net.radius, ts, tt, delta, net.cycles)
         return CpgOutput(
             t=t,
             u=net.state[:, 0].copy(),

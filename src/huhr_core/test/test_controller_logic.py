@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 from huhr_core import frames
 from huhr_core.allocation import ThrustPlanner
 from huhr_core.attitude import Attitude, body_attitude, quaternion_from_attitude
+from huhr_core.gait import PAPER, UNIFORM
 from huhr_core.geometry import thrust_matrix
 from huhr_core.mode import CLIMB, TRANSITION, ModeSwitcher
 from huhr_core.planner import GaitPlanner
@@ -40,9 +42,11 @@ def test_planner_targets_are_continuous_and_unwrapped(params) -> None:
     np.testing.assert_allclose(prev - first, 10.0 * params.cpg.omega * 2 * np.pi, atol=1e-3)
 
 
-def test_support_angle_is_held_over_a_stance_and_the_swing_lands_on_the_next(params) -> None:
+@pytest.mark.parametrize("timing", [PAPER, UNIFORM])
+def test_support_angle_is_held_over_a_stance_and_the_swing_lands_on_the_next(params, timing: int) -> None:
     """A heading change mid-stance leaves the stance legs' targets alone; the swing legs take
     it, and the targets stay continuous at every touchdown (planner module note)."""
+    params = dataclasses.replace(params, gait=dataclasses.replace(params.gait, timing=timing))
     steady, steered = GaitPlanner(params), GaitPlanner(params)
     dt = 0.02
     stance0 = steady.update(0.0, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0).stance
@@ -62,9 +66,12 @@ def test_support_angle_is_held_over_a_stance_and_the_swing_lands_on_the_next(par
         touchdowns.extend(np.abs(b.position - prev.position)[landed])
         prev = b
     assert checked > 10 and len(touchdowns) >= 6
-    # swing end and stance start both have zero speed in (14): no jump where the theta_s changes hands
-    # (the paper's mid-stance update of theta_s would move a standing leg by up to (1.3 - 0.78) / 2 rad)
-    assert max(touchdowns) < 0.02
+    # No jump where the theta_s changes hands (the paper's mid-stance update of theta_s would move a
+    # standing leg by up to (1.3 - 0.78) / 2 rad): in (14) the swing ends and the stance starts at zero
+    # speed; on the uniform law both run at the landing stance's rate theta_s phi_dot / pi, so the
+    # touchdown step moves the target by at most one step of the fastest stance.
+    one_step = params.gait.theta_s_max * 2.0 * params.cpg.omega * dt
+    assert max(touchdowns) < (0.02 if timing == PAPER else 1.05 * one_step)
 
 
 def test_heading_filter_smooths_the_yaw_error_of_eq19(params) -> None:
