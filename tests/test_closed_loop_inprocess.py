@@ -15,15 +15,19 @@ from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
 
+WALL_X = 1.5
+"""m of floor before the wall of the short-wall run."""
+SHORT_WALL = (
+    "name: short_wall\n"
+    f"planes:\n  - {{pitch_deg: 0, mu: 0.6}}\n  - {{pitch_deg: 90, distance: {WALL_X}, mu: 0.6}}\n"
+    "start: {yaw: -0.6}\ndesired_yaw: 0.0\nduration: 32.0\n"
+)
+
 
 @pytest.fixture(scope="module")
 def trace(tmp_path_factory):
     f = Path(tmp_path_factory.mktemp("scenario")) / "short_wall.yaml"
-    f.write_text(
-        "name: short_wall\n"
-        "planes:\n  - {pitch_deg: 0, mu: 0.6}\n  - {pitch_deg: 90, distance: 1.5, mu: 0.6}\n"
-        "start: {yaw: -0.6}\ndesired_yaw: 0.0\nduration: 32.0\n"
-    )
+    f.write_text(SHORT_WALL)
     return run(load_params(), load_scenario(str(f)))
 
 
@@ -41,7 +45,7 @@ def test_walks_forward_to_the_wall(trace) -> None:
     speed = (trace.position[start, 0] - trace.position[0, 0]) / trace.t[start]
     assert 0.05 < speed < 0.3  # m/s; the gait's nominal 2 l_x omega is 0.13 m/s
     d_switch = load_params().switching.distance_threshold
-    assert trace.position[start, 0] > 1.5 - d_switch - 0.1  # c1 of (21): the range reached D
+    assert trace.position[start, 0] > WALL_X - d_switch - 0.1  # c1 of (21): the range reached D
 
 
 def test_transitions_and_climbs_the_wall(trace) -> None:
@@ -55,7 +59,7 @@ def test_transitions_and_climbs_the_wall(trace) -> None:
     assert np.mean(error) < 0.1 and np.percentile(error, 95) < 0.25  # lying on the wall
     climbed = trace.position[-1, 2] - trace.position[climb[0], 2]
     assert climbed > 0.5  # metres up the wall
-    assert np.all(trace.position[climb, 0] < 1.5)  # never through the wall
+    assert np.all(trace.position[climb, 0] < WALL_X)  # never through the wall
 
 
 def test_commands_stay_finite_and_within_limits(trace) -> None:
@@ -85,13 +89,11 @@ def test_kpis_of_the_short_wall_run(trace, tmp_path) -> None:
     from huhr_bringup.kpis import compute
 
     f = tmp_path / "short_wall.yaml"
-    f.write_text(
-        "name: short_wall\n"
-        "planes:\n  - {pitch_deg: 0, mu: 0.6}\n  - {pitch_deg: 90, distance: 1.5, mu: 0.6}\n"
-        "start: {yaw: -0.6}\ndesired_yaw: 0.0\nduration: 32.0\n"
-        "expect: {yaw_error_final_rad: 0.2, transition_duration_s: 10.0, climb_height_m: 0.5}\n"
-    )
+    f.write_text(SHORT_WALL + "expect: {yaw_error_final_rad: 0.2, transition_duration_s: 10.0, climb_height_m: 0.5}\n")
     k = compute(trace, load_params(), load_scenario(str(f)))
     assert k["success"], k["failures"]
+    # the parameter file (gait.timing 1, hip PD 3 / 0.5, 5 N): 0.07-0.11 over seeds 0-5; with
+    # gait.timing 0 alone 0.26-0.33; the paper's mapping and PD with 2 N: 0.55-0.68 (README, "Against stance slip")
+    assert k["max_stance_slip_ratio"] < 0.2
     assert k["fell_off"] is False
     assert k["max_abs_thrust_n"] <= load_params().thrusters.limit

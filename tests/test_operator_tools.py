@@ -4,7 +4,7 @@ each from a separate process, as an operator would run them.
 The stack is the sim bridge in lockstep and the four controller nodes on a short climb (the
 paper's vertical wall 0.55 m ahead). Lockstep runs as fast as the nodes compute, so for the yaw
 command the test does what ``huhr run`` does: the bridge pauses itself at t = YAW_AT_S (its
-``pause_at``; the robot has been climbing since 4.3 s), the test runs ``huhr yaw 0.4`` and resumes
+``pause_at``; the robot has been climbing since 5.7 s), the test runs ``huhr yaw 0.4`` and resumes
 the bridge. The command then lands at the same step of the same deterministic run every time,
 however long the tool takes to start (it used to pause at a wall-clock moment, 14-18 s of sim
 time, and the turn 6-9 s later was once too slow for the bound); on a real robot it lands

@@ -25,6 +25,8 @@ from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, imu_msg, join
 
 PERIOD_NS = 20_000_000
 STEPS = 300
+STIFF_KP = 10.0
+"""N m/rad of the test's own PD: stiff enough that the pressing of (4) saturates the thrusters at some steps."""
 NAN_EFFORT_STEP, NAN_CPG_STEP = 40, 70
 START_TIMEOUT = 30.0
 
@@ -86,7 +88,7 @@ def test_thrust_equals_the_core(node) -> None:
         cpg = planner.update(t, att.pitch, att.heading, 0.0, transition, mode.leg_wall_pitch, mode.from_pitch)
         q = np.mod(cpg.position - rng.normal(0.0, 0.4, 6), 2 * np.pi)
         dq = cpg.velocity + rng.normal(0.0, 0.3, 6)
-        tau = pd_torque(cpg.position, cpg.velocity, q, dq, m.kp, m.kd, m.effort_limit)
+        tau = pd_torque(cpg.position, cpg.velocity, q, dq, STIFF_KP, m.kd, m.effort_limit)
         efforts = HipEfforts()
         efforts.effort = tau.copy()
         if k == NAN_EFFORT_STEP:

@@ -27,8 +27,8 @@
       velocity_limit: 20.0            # rad/s, chosen (free leg reaches 13 rad/s at 1 N m)
       damping: 0.05                   # N m s/rad, feasibility
       armature: 0.01                  # kg m^2, feasibility
-      kp: 10.0                        # k_p of (15), N m/rad, paper
-      kd: 0.0                         # k_d of (15), N m s/rad, paper
+      kp: 3.0                         # k_p of (15), N m/rad, chosen: the paper's 10 with k_d 0 rings the light simulated leg and skids it (README, "Against stance slip")
+      kd: 0.5                         # k_d of (15), N m s/rad, feasibility (the paper: 0)
     thrusters:
       l1: 0.30                        # m, lateral spacing of vertical thrusters T1..T4, chosen
       l2: 0.50                        # m, longitudinal spacing of vertical thrusters, chosen
@@ -70,14 +70,14 @@
       heading_filter: 0.5             # s, low-pass on the heading error of (19) (IMU yaw noise 1 deg RMS), chosen
       max_desired_yaw: 12.5664        # rad, |desired_yaw| accepted up to two turns (then wrapped); 1e9 is a mistake, rejected; chosen
       desired_yaw_rate: 0.5           # rad/s, slew of a commanded heading change (a step of 0.4 rad takes 0.8 s), chosen
-      timing: 0                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (README, "Against stance slip")
+      timing: 1                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (README, "Against stance slip")
     control:
       period: 0.02                    # s, control step, paper
       k_phi: 10.0                     # k_phi of (16), N m/rad, paper
     allocation:
       mu: 0.6                         # friction coefficient the controller assumes, paper
       normal_force_margin: 1.2        # N_i >= margin |F_tau_ix| / mu, chosen
-      min_normal_force: 2.0           # N per stance leg even at zero torque, chosen
+      min_normal_force: 5.0           # N per stance leg even at zero torque, chosen (keeps the buoyant robot's legs on the plane)
       transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper
       hip_reaction_gain: 0.0          # pitch moment -gain * sum(stance tau), beyond the paper (0 = paper)
     switching:

@@ -48,8 +48,9 @@ def test_on_the_floor_allocation_presses_onto_the_floor(params) -> None:
     alloc = Allocator(thrust_matrix(params), params.thrusters.limit)
     res = alloc.allocate(_request(params, 0.0, 0.0, np.zeros(6)))
     f = _world_force(params, 0.0, res.thrust)
-    # three stance legs, each needs 1.2 * (3 / (2 l_r)) / 0.6 N, plus the net buoyancy B - G
-    per_leg = 1.2 * (3.0 / (2 * params.legs.radius)) / 0.6
+    # three stance legs, each needs margin * (3 / (2 l_r)) / mu N (4), plus the net buoyancy B - G
+    a = params.allocation
+    per_leg = a.normal_force_margin * (3.0 / (2 * params.legs.radius)) / a.mu
     assert f[2] == pytest.approx(-(3 * per_leg + params.buoyancy - params.weight), rel=1e-9)
     assert abs(f[0]) < 1e-9 and abs(f[1]) < 1e-9
     assert np.all(res.thrust[:4] > 0)  # vertical thrusters push down
@@ -61,7 +62,8 @@ def test_on_a_vertical_wall_allocation_presses_onto_the_wall(params) -> None:
     theta = math.pi / 2
     res = alloc.allocate(_request(params, theta, 0.0, np.full(6, theta)))
     f = _world_force(params, theta, res.thrust)
-    per_leg = 1.2 * (3.0 / (2 * params.legs.radius)) / 0.6
+    a = params.allocation
+    per_leg = a.normal_force_margin * (3.0 / (2 * params.legs.radius)) / a.mu
     # the wall faces -x; pressing onto it is +x. Net buoyancy (B - G, up) is cancelled: f_z < 0.
     assert f[0] == pytest.approx(3 * per_leg, rel=1e-9)
     assert f[2] == pytest.approx(-(params.buoyancy - params.weight), abs=1e-9)

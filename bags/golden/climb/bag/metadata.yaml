@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 12000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 6925
+  message_count: 6832
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -64,23 +64,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 232
+    message_count: 203
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -103,28 +88,6 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
     message_count: 0
-  - topic_metadata:
-      name: /huhr/hip_efforts
-      type: huhr_msgs/msg/HipEfforts
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 601
   - topic_metadata:
       name: /huhr/imu
       type: sensor_msgs/msg/Imu
@@ -301,7 +264,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 73
+    message_count: 7
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -368,32 +331,10 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 9
+    message_count: 11
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 601
-  - topic_metadata:
-      name: /huhr/thrust
-      type: huhr_msgs/msg/ThrusterCommand
+      name: /huhr/hip_efforts
+      type: huhr_msgs/msg/HipEfforts
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -457,6 +398,50 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
     message_count: 601
+  - topic_metadata:
+      name: /huhr/thrust
+      type: huhr_msgs/msg/ThrusterCommand
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 601
+  - topic_metadata:
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 601
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -467,6 +452,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 12000000000
-    message_count: 6925
+    message_count: 6832
   custom_data: {}
   ros_distro: jazzy

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 5000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 3118
+  message_count: 2943
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -80,7 +80,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 130
+    message_count: 171
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -301,7 +301,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 217
+    message_count: 2
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -368,7 +368,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 10
+    message_count: 9
   - topic_metadata:
       name: /huhr/thrust
       type: huhr_msgs/msg/ThrusterCommand
@@ -392,8 +392,8 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 251
   - topic_metadata:
-      name: /huhr/cpg_state
-      type: huhr_msgs/msg/CpgState
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -414,8 +414,8 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 251
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
+      name: /huhr/cpg_state
+      type: huhr_msgs/msg/CpgState
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -467,6 +467,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 5000000000
-    message_count: 3118
+    message_count: 2943
   custom_data: {}
   ros_distro: jazzy
