@@ -18,6 +18,10 @@ class FileRuleError(HuhrError):
         self.rule = rule
         super().__init__(f"{source}: {self.what} '{key}' {rule}")
 
+    def __reduce__(self) -> tuple:
+        """Pickle by the three parts, so the error crosses a process pool (``huhr sweep``) intact."""
+        return type(self), (self.source, self.key, self.rule)
+
 
 class ParameterError(FileRuleError):
     """A parameter file or value breaks a rule."""
