@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from huhr_core import resume
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
 
@@ -165,7 +166,13 @@ def test_killed_cpg_resumes_its_oscillators_without_a_jump(crashes: Path, tmp_pa
     last_before = max(s for s in stamps if s <= died_ns)
     first_after = min(s for s in stamps if s > died_ns)
     assert first_after == back_ns  # the steps in between have no targets: the cpg was down
-    np.testing.assert_array_equal(pos[first_after], pos[last_before])  # the bound at the restart: no jump at all
+    # The bound at the restart: no jump at all from the last targets it published (what huhr run saved
+    # for the resume). run.npz keeps only steps every topic completed: SIGKILL can land between a
+    # publish's deliveries, so the last published step may miss downstream outputs, one step later.
+    saved = resume.load(crashes / "logs" / "cpg_resume.1.yaml")
+    assert saved.stamp_ns in (last_before, last_before + PERIOD_NS), (saved.stamp_ns, last_before)
+    np.testing.assert_array_equal(pos[first_after], saved.values["position"])
+    assert np.abs(pos[first_after] - pos[last_before]).max() <= RESUME_STEP_BOUND
     climbing = [s for s in stamps if 5e9 <= s < last_before]
     normal = max(np.abs(pos[b] - pos[a]).max() for a, b in zip(climbing, climbing[1:]) if b - a == PERIOD_NS)
     after = [s for s in stamps if s >= first_after][:50]
