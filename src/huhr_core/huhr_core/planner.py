@@ -15,7 +15,8 @@ Refinements of the paper, all to keep the stance legs from slipping (README, "De
   with ``theta_s_next``). As printed, (14) changes theta_si mid-stance, which moves the target
   of a leg that stands on the ground by Delta theta_s / 2 sin(pi/2 u_i): the leg then skids.
 - ``gait.timing`` = 1 runs (14)/(18) on a uniform timing law: constant stance speed, and a
-  swing that lifts off and lands at stance speed (huhr_core.gait, ``hip_targets_uniform``).
+  swing that lifts off and lands at stance speed (huhr_core.gait, ``hip_targets_uniform``). A
+  change at runtime takes each leg at its next lift-off or touchdown, where both laws agree.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ class GaitPlanner:
         self.desired_heading: float | None = None  # psi_d in use, slewed toward the command
         self.held_support: NDArray[np.float64] | None = None  # theta_si of the current (or last) stance
         self.was_stance: NDArray[np.bool_] | None = None
+        self.leg_timing: NDArray[np.int64] | None = None  # gait.timing in use per leg (changes at lift-off or touchdown)
 
     def update(
         self,
@@ -107,14 +109,23 @@ class GaitPlanner:
         else:
             touchdown = stance & ~self.was_stance
             self.held_support[touchdown] = ts_now[touchdown]
+        if self.leg_timing is None:
+            self.leg_timing = np.full(6, g.timing)
+        elif self.was_stance is not None:
+            # A new gait.timing takes each leg at its next lift-off or touchdown, where both laws
+            # give the same target: switched mid-swing, the target would jump by up to a radian.
+            switched = stance != self.was_stance
+            self.leg_timing[switched] = g.timing
         self.was_stance = stance.copy()
         ts = self.held_support.copy()
         tt = swing_angle(ts, delta, g.k, theta_s_next=ts_now)
         rates = net.derivative(net.state) if not self.frozen else np.zeros((6, 2))
-        if g.timing == UNIFORM:
+        uniform = self.leg_timing == UNIFORM
+        if uniform.any():
             q, dq = hip_targets_uniform(net.state[:, 0], net.state[:, 1], rates[:, 0], rates[:, 1], ts, tt, delta, net.cycles)
-        else:
-            q, dq = hip_targets(net.state[:, 0], net.state[:, 1], rates[:, 0], net.radius, ts, tt, delta, net.cycles)
+        if not uniform.all():
+            qp, dqp = hip_targets(net.state[:, 0], net.state[:, 1], rates[:, 0], net.radius, ts, tt, delta, net.cycles)
+            q, dq = (np.where(uniform, q, qp), np.where(uniform, dq, dqp)) if uniform.any() else (qp, dqp)
         return CpgOutput(
             t=t,
             u=net.state[:, 0].copy(),

@@ -183,3 +183,31 @@ def test_a_desired_yaw_step_slews_at_the_rate_limit(params) -> None:
     steps = np.diff([0.0, *used])
     assert np.max(steps) <= rate * dt + 1e-12
     assert used[-1] == 1.0 and abs(used[int(0.5 / rate / dt)] - 0.5) < rate * dt + 1e-9
+
+
+def test_a_timing_change_at_runtime_takes_each_leg_at_its_next_switch(params) -> None:
+    """gait.timing set mid-run (a ROS parameter set): no leg's target jumps. Applied to every leg
+    at once, the swing legs' targets would jump (the laws agree only at the half-cycle ends)."""
+    paper = dataclasses.replace(params, gait=dataclasses.replace(params.gait, timing=PAPER))
+    uniform = dataclasses.replace(params, gait=dataclasses.replace(params.gait, timing=UNIFORM))
+    dt, switch_k = 0.02, 60  # 1.2 s in: one tripod mid-swing
+    guarded, naive = GaitPlanner(paper), GaitPlanner(paper)
+    steady = []
+    prev_g = prev_n = None
+    jumps_g, jumps_n = [], []
+    for k in range(int(round(3.0 / params.cpg.omega / dt))):
+        if k == switch_k:
+            guarded.params = uniform
+            naive.params = uniform
+            naive.leg_timing = np.full(6, UNIFORM)  # what switching every leg at once would do
+        a = guarded.update(k * dt, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0).position
+        b = naive.update(k * dt, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0).position
+        if prev_g is not None:
+            (jumps_g if k >= switch_k else steady).append(float(np.max(np.abs(a - prev_g))))
+            if k >= switch_k:
+                jumps_n.append(float(np.max(np.abs(b - prev_n))))
+        prev_g, prev_n = a, b
+    largest_step = max(steady)  # (14)'s own fastest swing step, 0.27 rad
+    assert max(jumps_g) <= largest_step + 1e-9  # never more than a step of the gait itself
+    assert np.all(guarded.leg_timing == UNIFORM)  # every leg has switched within a cycle
+    assert jumps_n[0] > 1.5 * largest_step  # the unguarded switch jumps (0.55 rad): the test can fail
