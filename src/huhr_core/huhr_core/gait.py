@@ -102,10 +102,16 @@ def support_angles_on_planes(
     theta_s1 = np.asarray(theta_s1, dtype=float)
     pitches = np.asarray(leg_wall_pitch, dtype=float)
     out = theta_s1.copy()
+    # (19) gives one theta_s per side and the legs share at most two planes, so the six legs ask
+    # (11) at most two distinct questions: each is solved once per call.
+    solved: dict[tuple[float, float], float] = {}
     for i, pitch in enumerate(pitches):
         change = float(pitch - from_pitch)
         if abs(change) > 1e-12:
-            out[i] = next_plane_support_angle(float(theta_s1[i]), l_r, hip_span, change, theta_s2_max)
+            key = (float(theta_s1[i]), change)
+            if key not in solved:
+                solved[key] = next_plane_support_angle(key[0], l_r, hip_span, change, theta_s2_max)
+            out[i] = solved[key]
     return out
 
 

@@ -59,13 +59,20 @@ def next_plane_support_angle(
     """
     target, _ = hip_displacement(theta_s1, l_r)
     upper = theta_s2_max
+    sin_change, cos_change = math.sin(pitch_change), math.cos(pitch_change)
     # l_x sin(dtheta) must stay below L for (10) to be defined.
-    while abs(hip_displacement(upper, l_r)[0] * math.sin(pitch_change)) > hip_span:
+    while abs(hip_displacement(upper, l_r)[0] * sin_change) > hip_span:
         upper *= 0.99
+    span_sq = hip_span**2
 
     def residual(theta_s2: float) -> float:
-        a, _ = hip_displacement(theta_s2, l_r)
-        return rear_hip_travel(a, hip_span, pitch_change) - target
+        # rear_hip_travel(hip_displacement(theta_s2)[0]) - target, written out with the same
+        # arithmetic (bit for bit): brentq evaluates it about ten times a call, six calls a step
+        # in a transition, and the two calls and the tuple cost more than the maths.
+        half = 0.5 * theta_s2
+        a = (half + 3.0 * math.sin(half)) * l_r
+        s = a * sin_change
+        return hip_span + a * cos_change - math.sqrt(span_sq - s**2) - target
 
     if residual(upper) < 0.0:
         return upper

@@ -16,6 +16,7 @@ from huhr_core.gait import (
     swing_angle,
 )
 from huhr_core.hopf import HopfNetwork
+from huhr_core.leg import next_plane_support_angle
 
 TS = np.full(6, 0.78)
 
@@ -116,6 +117,18 @@ def test_support_angles_on_two_planes(params) -> None:
     np.testing.assert_allclose(ts[2:], 0.78)
     same = support_angles_on_planes(TS, np.zeros(6), 0.0, params.legs.radius, params.hip_span, 2.6)
     np.testing.assert_allclose(same, TS)
+
+
+def test_support_angles_per_leg_with_two_sides_and_three_planes(params) -> None:
+    """Each leg gets (11) for its own theta_s and plane, also when solves are shared: one side's
+    legs on a ramp and a wall at once, the other side's on the floor and the ramp."""
+    ts1 = np.array([0.5, 1.1, 0.5, 1.1, 0.5, 1.1])  # (19): left legs 0.5, right legs 1.1
+    pitches = np.array([math.pi / 2, math.pi / 2, math.pi / 4, math.pi / 4, 0.0, 0.0])
+    l_r, span, top = params.legs.radius, params.hip_span, params.gait.theta_s2_max
+    got = support_angles_on_planes(ts1, pitches, 0.0, l_r, span, top)
+    want = [next_plane_support_angle(a, l_r, span, p, top) if p else a for a, p in zip(ts1, pitches)]
+    assert got.tolist() == want  # bit for bit
+    assert len(set(got.tolist())) == 6  # steeper plane and longer stride both ask more
 
 
 def test_unwrapped_targets_add_whole_turns() -> None:
