@@ -50,8 +50,15 @@ RUN_TIMEOUT = 300.0
 
 
 def _huhr(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "huhr_bringup.cli", *args], env=ros_test_env(), capture_output=True, text=True,
-                          timeout=timeout)
+    """Run a huhr command; one that outlives ``timeout`` comes back with returncode None and what
+    it had printed, so that the assertion on it says how far it got."""
+    cmd = [sys.executable, "-m", "huhr_bringup.cli", *args]
+    try:
+        return subprocess.run(cmd, env=ros_test_env(), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as e:
+        def text(out: str | bytes | None) -> str:
+            return out.decode(errors="replace") if isinstance(out, bytes) else (out or "")
+        return subprocess.CompletedProcess(cmd, None, text(e.stdout), text(e.stderr) + f"\n[killed after {timeout:g} s]")
 
 
 def _popen(*args: str) -> subprocess.Popen:

@@ -87,7 +87,10 @@ def _graph(name: str) -> Any:
 # --- huhr yaw ------------------------------------------------------------------------------------
 
 def send_yaw(value: float, namespace: str = DEFAULT_NAMESPACE, timeout: float = 10.0) -> int:
-    """Publish one desired yaw once a subscriber is matched; returns 0 (raises OperatorError)."""
+    """Publish one desired yaw once a subscriber is matched; returns 0 (raises OperatorError).
+
+    ``timeout`` is one deadline for the match and the acknowledgement together, so the command
+    ends within it (plus at most NAMES_S to name the subscribers), however the time is split."""
     from rclpy.duration import Duration
     from std_msgs.msg import Float64
 
@@ -97,14 +100,15 @@ def send_yaw(value: float, namespace: str = DEFAULT_NAMESPACE, timeout: float = 
     if not math.isfinite(value):
         raise OperatorError(f"desired yaw {value!r} is not finite: refused (the cpg node would reject it too)")
     topic = resolve_topic("desired_yaw", namespace)
+    deadline = time.monotonic() + timeout
     graph = _graph("huhr_yaw")
     try:
         pub = graph.node.create_publisher(Float64, topic, qos.OPERATOR)
-        if not graph.spin_until(lambda: pub.get_subscription_count() > 0, timeout):
+        if not graph.spin_until(lambda: pub.get_subscription_count() > 0, max(deadline - time.monotonic(), 0.0)):
             raise OperatorError(f"no subscriber on {topic} within {timeout:g} s: is the robot running, in this ROS domain "
                                 "(ROS_DOMAIN_ID) and namespace (--namespace)?")
         pub.publish(Float64(data=float(value)))
-        acked = pub.wait_for_all_acked(Duration(seconds=timeout))
+        acked = pub.wait_for_all_acked(Duration(seconds=max(deadline - time.monotonic(), 0.1)))
         who: list[str] = []
 
         def named() -> bool:  # a node's name reaches the graph a little after its endpoints
@@ -112,12 +116,15 @@ def send_yaw(value: float, namespace: str = DEFAULT_NAMESPACE, timeout: float = 
             return bool(who) and not any("_UNKNOWN_" in n for n in who)
 
         graph.spin_until(named, NAMES_S)
+        wrapped = float(wrap_to_pi(value))
+        note = "" if -math.pi < value <= math.pi else f" (the cpg node wraps it to {wrapped:.6g} rad)"
+        state = "acknowledged by" if acked else "NOT acknowledged within the timeout by"
+        # Said before the graph closes, so that the operator (or a test) has the answer even if
+        # tearing down the DDS participant is slow.
+        print(f"huhr yaw: sent desired_yaw {value:.6g} rad{note} on {topic}; {state} {len(who)} subscriber(s): {', '.join(who)}",
+              flush=True)
     finally:
         graph.close()
-    wrapped = float(wrap_to_pi(value))
-    note = "" if -math.pi < value <= math.pi else f" (the cpg node wraps it to {wrapped:.6g} rad)"
-    state = "acknowledged by" if acked else "NOT acknowledged within the timeout by"
-    print(f"huhr yaw: sent desired_yaw {value:.6g} rad{note} on {topic}; {state} {len(who)} subscriber(s): {', '.join(who)}")
     if not acked:
         raise OperatorError(f"{topic}: the desired yaw was not acknowledged within {timeout:g} s")
     return 0
@@ -265,7 +272,7 @@ def add_parsers(sub: Any) -> None:
     y.add_argument("rad", type=_radians, help="desired heading in the plane the robot stands on (floor: yaw from +x; "
                                                      "wall: 0 = straight up), rad")
     y.add_argument("--namespace", default=DEFAULT_NAMESPACE)
-    y.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for a subscriber and its acknowledgement")
+    y.add_argument("--timeout", type=float, default=10.0, help="one deadline (s) for a subscriber and its acknowledgement together")
     y.set_defaults(func=lambda a: send_yaw(a.rad, a.namespace, a.timeout))
     e = sub.add_parser("echo", help="print a topic's messages")
     e.add_argument("topic", help="topic name; relative names are under --namespace (imu -> /huhr/imu)")
