@@ -26,8 +26,8 @@ import pytest
 from huhr_core import resume
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
+from huhr_ros.testing import PERIOD_NS
 
-PERIOD_NS = 20_000_000
 ERROR = 2
 RESUME_STEP_BOUND = 0.35
 """rad: the largest change of any hip target per 20 ms step in the first second after a cpg restart (README)."""

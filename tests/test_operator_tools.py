@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from huhr_ros.msgs import stamp_ns
-from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, ros_test_env, unique_namespace
+from huhr_ros.testing import PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, ros_test_env, unique_namespace
 
 YAW = 0.4
 WALL_AT = 0.55
@@ -40,7 +40,6 @@ YAW_AT_S = 20.0
 """Sim seconds at which the bridge pauses (pause_at) and ``huhr yaw`` is sent."""
 CLIMB_BEFORE_S = 1.0
 """Sim seconds of climbing (CLIMB on plane 1) at least before the yaw command."""
-PERIOD_NS = 20_000_000
 SETTLE_S = 6.0
 MEASURE_S = 3.0
 """The heading error is averaged over [t_cmd + SETTLE_S, t_cmd + SETTLE_S + MEASURE_S]."""

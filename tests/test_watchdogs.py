@@ -23,9 +23,10 @@ from huhr_core.params import load_params
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import fill_cpg_state, fill_gait_mode, stamp_ns, time_from_ns
-from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace
+from huhr_ros.testing import (
+    PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace,
+)
 
-PERIOD_NS = 20_000_000
 START_TIMEOUT = 30.0
 SILENT_FROM, SILENT_TO = 60, 80  # steps without the input: 0.4 s
 STEPS = 130

@@ -21,9 +21,10 @@ from huhr_core.pd import pd_torque
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import fill_cpg_state, fill_gait_mode, seconds, stamp_ns
-from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace
+from huhr_ros.testing import (
+    PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace,
+)
 
-PERIOD_NS = 20_000_000
 STEPS = 300
 STIFF_KP = 10.0
 """N m/rad of the test's own PD: stiff enough that the pressing of (4) saturates the thrusters at some steps."""

@@ -17,9 +17,8 @@ from huhr_core.params import load_params
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import fill_gait_mode, seconds, stamp_ns
-from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, imu_msg, ros_test_env, stamped, unique_namespace
+from huhr_ros.testing import PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, ros_test_env, stamped, unique_namespace
 
-PERIOD_NS = 20_000_000
 STEPS = 350
 YAW_STEP, YAW_COMMAND = 100, 2 * math.pi + 0.3  # wraps to 0.3
 NAN_YAW_STEP = 150

@@ -12,9 +12,8 @@ import pytest
 from huhr_core.params import load_params
 from huhr_core.pd import pd_torque
 from huhr_ros.msgs import JOINT_NAMES, stamp_ns
-from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, joint_state_msg, ros_test_env, stamped, unique_namespace
+from huhr_ros.testing import PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, joint_state_msg, ros_test_env, stamped, unique_namespace
 
-PERIOD_NS = 20_000_000
 STEPS = 200
 SET_KP_STEP, NEW_KP = 120, 5.0
 NAN_JOINT_STEP, NAN_TARGET_STEP = 60, 90

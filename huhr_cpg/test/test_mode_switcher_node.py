@@ -16,9 +16,8 @@ from huhr_core.mode import CLIMB, TRANSITION, ModeSwitcher
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import seconds, stamp_ns
-from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, imu_msg, range_msg, ros_test_env, unique_namespace
+from huhr_ros.testing import PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, range_msg, ros_test_env, unique_namespace
 
-PERIOD_NS = 20_000_000
 STEPS = 400
 NAN_RANGE_STEP = 50
 NAN_IMU_STEP = 80

@@ -23,8 +23,8 @@ from typing import Callable
 
 import numpy as np
 import pytest
+from huhr_ros.testing import PERIOD_NS
 
-PERIOD_NS = 20_000_000  # control.period of the parameter file, 0.02 s
 LOCKSTEP_TIMEOUT = 0.25
 DIAG_PERIOD = 0.2
 START_TIMEOUT = 30.0

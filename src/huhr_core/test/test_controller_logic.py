@@ -190,7 +190,8 @@ def test_a_timing_change_at_runtime_takes_each_leg_at_its_next_switch(params) ->
     at once, the swing legs' targets would jump (the laws agree only at the half-cycle ends)."""
     paper = dataclasses.replace(params, gait=dataclasses.replace(params.gait, timing=PAPER))
     uniform = dataclasses.replace(params, gait=dataclasses.replace(params.gait, timing=UNIFORM))
-    dt, switch_k = 0.02, 60  # 1.2 s in: one tripod mid-swing
+    dt = params.control.period
+    switch_k = round(1.2 / dt)  # one tripod mid-swing
     guarded, naive = GaitPlanner(paper), GaitPlanner(paper)
     steady = []
     prev_g = prev_n = None

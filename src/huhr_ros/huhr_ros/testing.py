@@ -13,7 +13,11 @@ import uuid
 from collections.abc import Iterable
 from typing import Any
 
+from huhr_core.params import load_params
 from huhr_ros.processes import DiagnosticsWatch, Graph, NodeProcess
+
+PERIOD_NS = round(load_params().control.period * 1e9)
+"""ns: the parameter file's control.period, the step of every test stack."""
 
 __all__ = ["DiagnosticsWatch", "Graph", "NodeProcess", "ros_test_env", "unique_namespace"]
 
