@@ -201,6 +201,7 @@ def test_killed_recorder_bag_recovers_and_recording_goes_on(crashes: Path, tmp_p
     later = [_stamp(m) / 1e9 for m in _read(crashes / "bag.1", ("/huhr/thrust",))["/huhr/thrust"]]
     end = load_scenario("node_crashes").duration
     assert later and min(later) > killed_at and max(later) >= end - 0.1  # the restarted recorder took over to the end
+    assert min(later) - killed_at <= 1.5, (min(later), killed_at)  # the bridge was paced while it was away: a short gap
     # the robot is unaffected: from before the kill to the end, every step has every output
     run = dict(np.load(crashes / "run.npz"))
     t = run["t"][run["t"] >= killed_at - 1.0]

@@ -381,7 +381,7 @@ class _Supervisor:
                     self.recorder_missed = len(self.data["thrust"])
             if back is not None and self._going_on(name, back):
                 del self.down[name]
-                if name != "recorder" and not set(self.down) - {"recorder"}:
+                if not self.down:
                     self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
 
     def _recorder_gids(self) -> set[bytes]:
@@ -403,8 +403,9 @@ class _Supervisor:
         event.wall_died = time.monotonic()
         print(f"  huhr run: t = {now:.2f} s: {name} died with status {status}; restart {event.attempt} of "
               f"{self.policy.max_restarts} in {event.delay_s:g} s", flush=True)
-        if name != "recorder":  # the recorder is not in the loop: the bridge need not go on without it
-            self.set_bridge(lockstep_timeout=FAULT_STEP_WALL, min_step_wall=FAULT_STEP_WALL)
+        # Paced for the recorder too, though it is not in the loop: at full speed a slow restart on a
+        # loaded machine missed seconds of sim time, once the whole rest of the run.
+        self.set_bridge(lockstep_timeout=FAULT_STEP_WALL, min_step_wall=FAULT_STEP_WALL)
         p.stop()
         self.old.append(p)
         self.graph.spin_for(event.delay_s)
