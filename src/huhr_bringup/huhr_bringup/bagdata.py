@@ -63,8 +63,18 @@ class RunBag:
 
     @property
     def steps(self) -> list[int]:
-        """The stamps of the control steps: those of the IMU."""
-        return sorted(self.stepped.get("imu", {}))
+        """The stamps of the control steps: those of the IMU, and of every /clock tick of the run
+        (the bridge ticks each step, also through a sensor dropout, when the nodes' watchdogs
+        act on the ticks alone)."""
+        imu = self.stepped.get("imu", {})
+        if not imu:
+            return []
+        first, last = min(imu), max(imu)
+        return sorted(set(imu) | {s for s in self.clock if first <= s <= last})
+
+    def sensed(self, stamp: int) -> bool:
+        """Whether step ``stamp`` has an IMU sample (not a tick of a sensor dropout)."""
+        return stamp in self.stepped.get("imu", {})
 
     def file_near(self, name: str) -> Path | None:
         """``name`` in the bag directory, else in the run directory, else None."""

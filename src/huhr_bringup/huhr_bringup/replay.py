@@ -60,6 +60,8 @@ STEP_TIMEOUT_S = 10.0
 """Wall seconds to wait for the outputs of one step."""
 MAX_TIMEOUTS = 3
 """Steps without their outputs before the replay gives up."""
+DROPOUT_WAIT_S = 0.5
+"""Wall seconds a tick of a sensor dropout waits for the outputs the bag has at its stamp."""
 CONFIRM_TIMEOUT_S = 5.0
 """Wall seconds to wait for the cpg node to report an operator yaw on /diagnostics."""
 NODE_OUTPUTS = {"mode_switcher": ("gait_mode",), "cpg": ("cpg_state", "hip_targets"), "hip_pd": ("hip_efforts",),
@@ -284,11 +286,16 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
             for t in inputs:
                 if stamp in run.stepped[t]:
                     pubs[t].publish(run.stepped[t][stamp])
-            want = [t for t in outputs if stamp in run.stepped[t]] or outputs
-            done = graph.spin_until(lambda w=want, s=stamp: all(s in received[t] for t in w) or bool(dead()), step_timeout)
+            sensed = run.sensed(stamp)
+            want = [t for t in outputs if stamp in run.stepped[t]] or (outputs if sensed else [])
+            # A tick of a sensor dropout is not a timeout when its outputs do not come: they may come
+            # with a later tick, when a watchdog trips (the comparison finds anything missing). It
+            # waits DROPOUT_WAIT_S for them, so that the ticks go out no faster than the nodes act.
+            done = graph.spin_until(lambda w=want, s=stamp: all(s in received[t] for t in w) or bool(dead()),
+                                    step_timeout if sensed else min(step_timeout, DROPOUT_WAIT_S))
             if dead():
                 break
-            if not done:
+            if not done and sensed:
                 result.timeouts.append(stamp)
                 if len(result.timeouts) >= MAX_TIMEOUTS:
                     result.problems.append(f"the nodes gave no outputs for {MAX_TIMEOUTS} steps (last at t = {stamp / 1e9:.2f} s); "

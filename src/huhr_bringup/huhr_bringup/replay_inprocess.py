@@ -182,8 +182,10 @@ def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: d
                 if router.failure is not None:
                     result.problems.append(router.failure)
                     break
+                # A tick of a sensor dropout is not a timeout when its outputs do not come now: they may
+                # come with a later tick, when a watchdog trips; the comparison finds anything missing.
                 want = [t for t in outputs if stamp in run.stepped[t]] or outputs
-                if not all(stamp in raw[t] for t in want):
+                if run.sensed(stamp) and not all(stamp in raw[t] for t in want):
                     result.timeouts.append(stamp)
                     if len(result.timeouts) >= max_timeouts:
                         result.problems.append(f"the nodes gave no outputs for {max_timeouts} steps (last at t = {stamp / 1e9:.2f} s); "
