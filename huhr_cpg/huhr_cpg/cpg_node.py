@@ -28,7 +28,8 @@ watched only.)
 Re-synchronisation after a restart: with ``resume_from`` set to a file written by
 huhr_core.resume (``huhr run`` writes the last ``cpg_state`` and ``hip_targets`` it saw before it
 restarts a crashed cpg node), the network starts from that state (u, v, cycles, stance), the
-held support angles from its targets, and the first step repeats those targets exactly. It goes
+heading filter and slew of (19) from its heading_error and desired_heading, the held support
+angles from its targets, and the first step repeats those targets exactly. It goes
 on repeating them (the network frozen) until ``hip_targets`` and ``cpg_state`` have the
 subscriptions ``resume_wait_hip_targets`` / ``resume_wait_cpg_state`` ask for (``huhr run`` passes
 the number of consumers its stack has), at most RESUME_WAIT_MAX_S of sim time: a consumer that
@@ -183,7 +184,7 @@ class CpgNode(ControllerNode):
         out = self.planner.update(t, att.pitch, att.heading, self.desired_yaw, mode.mode == TRANSITION, mode.leg_wall_pitch,
                                   mode.from_pitch)
         if not msgs.all_finite(out.u, out.v, out.phase, out.position, out.velocity, out.support_angle, out.swing_angle,
-                               out.wall_pitch, out.delta_theta):
+                               out.wall_pitch, out.delta_theta, out.heading_error, out.desired_heading):
             self.diag.nonfinite(f"cpg_state/hip_targets at t = {t:.9g} s")
             return False
         self._publish(joined.stamp_ns, out)

@@ -8,3 +8,5 @@ float64[6] v        # oscillator state v_i
 float64[6] phase    # atan2(v_i, u_i), rad, in (-pi, pi]
 bool[6] stance      # a_i of (6): true while v_i <= 0 (stance branch of (14)/(18))
 uint32[6] cycle     # completed gait cycles of leg i (turns added to the unwrapped target)
+float64 heading_error    # psi - psi_d of (19) after its low-pass (gait.heading_filter), rad, in (-pi, pi]
+float64 desired_heading  # psi_d in use: the operator's desired_yaw, slewed at gait.desired_yaw_rate, rad, in (-pi, pi]

@@ -127,8 +127,8 @@ def _collectors(graph: Any, ns: str) -> dict[str, dict[int, Any]]:
                                                        keep_last("mode_full", fields("mode", "wall_index", "leg_wall_pitch"))))
     # cpg_state and hip_targets: also the whole of the last few, for a restarted cpg node (huhr_core.resume).
     # One subscription per topic: huhr run counts them to know when the recorder has subscribed too.
-    graph.collect(CpgState, f"{ns}/cpg_state", fn=both(keep("cpg", lambda m: tuple(m.stance)),
-                                                       keep_last("cpg_full", fields("u", "v", "stance", "cycle"))))
+    cpg_fields = fields("u", "v", "stance", "cycle", "heading_error", "desired_heading")
+    graph.collect(CpgState, f"{ns}/cpg_state", fn=both(keep("cpg", lambda m: tuple(m.stance)), keep_last("cpg_full", cpg_fields)))
     graph.collect(JointState, f"{ns}/joint_states", fn=keep("joints", lambda m: tuple(m.position)))
     graph.collect(LegContacts, f"{ns}/sim/leg_contacts", fn=keep("contacts", lambda m: (
         tuple(m.in_contact), tuple(m.normal_force), tuple(m.tangential_force), tuple(m.slip_speed))))

@@ -58,6 +58,10 @@ class CpgOutput:
     swing_angle: NDArray[np.float64]
     wall_pitch: NDArray[np.float64]
     delta_theta: NDArray[np.float64]
+    heading_error: float
+    """psi - psi_d after the low-pass of (19), rad (the planner's filter state)."""
+    desired_heading: float
+    """psi_d in use, slewed toward the operator's command, rad (the planner's slew state)."""
 
 
 class GaitPlanner:
@@ -139,6 +143,8 @@ class GaitPlanner:
             swing_angle=tt,
             wall_pitch=walls.copy(),
             delta_theta=delta,
+            heading_error=error,
+            desired_heading=desired,
         )
 
     def _filtered_heading_error(self, error: float, dt: float) -> float:

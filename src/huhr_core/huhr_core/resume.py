@@ -6,10 +6,14 @@ the node again with ``-p resume_from:=FILE``. The node then sets the Hopf networ
 u, v and the cycle counts, the held support angles theta_si to the targets' support angles, and
 repeats those targets exactly at its first step: the hip targets have no jump at the restart,
 and the gait goes on from there (the outage itself is a pause of the gait). The heading filter
-of (19) starts again from the current heading error.
+of (19) and the slew of the desired heading go on from their saved states (CpgState's
+``heading_error`` and ``desired_heading``), so a restart in the middle of a commanded turn goes
+on with the turn where it was.
 
     stamp_ns: 12340000000
-    desired_yaw: 0.0
+    desired_yaw: 0.0             # the operator's command in force
+    heading_error: 0.01          # the low-passed error of (19)
+    desired_heading: 0.0         # psi_d in use (slewed toward desired_yaw)
     u: [6 floats]    v: [6 floats]    stance: [6 bools]    cycle: [6 ints]
     position, velocity, support_angle, swing_angle, wall_pitch, delta_theta: [6 floats]
 
@@ -34,6 +38,8 @@ from huhr_core.planner import CpgOutput, GaitPlanner
 
 N_LEGS = 6
 FLOAT_KEYS = ("u", "v", "position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta")
+SCALAR_KEYS = ("heading_error", "desired_heading")
+"""The planner's heading filter and slew states, one number each (CpgState)."""
 
 
 @dataclass(frozen=True)
@@ -43,12 +49,15 @@ class ResumeState:
     stamp_ns: int
     desired_yaw: float
     values: dict[str, Any]
-    """u, v, stance, cycle and the HipTargets arrays, 6 entries each."""
+    """u, v, stance, cycle and the HipTargets arrays, 6 entries each; heading_error and
+    desired_heading, one float each."""
 
 
 def write(path: str | os.PathLike[str], stamp_ns: int, desired_yaw: float, values: dict[str, Any]) -> None:
     """Write a resume file atomically (a reader never sees half of one)."""
     doc: dict[str, Any] = {"stamp_ns": int(stamp_ns), "desired_yaw": float(desired_yaw)}
+    for key in SCALAR_KEYS:
+        doc[key] = float(values[key])
     for key in FLOAT_KEYS:
         doc[key] = [float(x) for x in values[key]]
     doc["stance"] = [bool(x) for x in values["stance"]]
@@ -70,6 +79,11 @@ def load(path: str | os.PathLike[str]) -> ResumeState:
     if isinstance(yaw, bool) or not isinstance(yaw, (int, float)) or not math.isfinite(yaw):
         raise ResumeError(source, "desired_yaw", f"must be a finite number, got {yaw!r}")
     values: dict[str, Any] = {}
+    for key in SCALAR_KEYS:
+        x = doc.get(key)
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or abs(x) > math.pi:
+            raise ResumeError(source, key, f"must be an angle in [-pi, pi] (rad), got {x!r}")
+        values[key] = float(x)
     for key in (*FLOAT_KEYS, "stance", "cycle"):
         v = doc.get(key)
         if not isinstance(v, list) or len(v) != N_LEGS:
@@ -138,8 +152,11 @@ def apply(state: ResumeState, planner: GaitPlanner) -> CpgOutput:
     planner.network.set_state(np.column_stack([v["u"], v["v"]]), v["cycle"])
     planner.was_stance = v["stance"].copy()
     planner.held_support = v["support_angle"].copy()
+    planner.heading_error = v["heading_error"]
+    planner.desired_heading = v["desired_heading"]
     planner.last_t = state.stamp_ns / 1e9
     return CpgOutput(
         t=planner.last_t, u=v["u"].copy(), v=v["v"].copy(), phase=np.arctan2(v["v"], v["u"]), stance=v["stance"].copy(),
         cycle=v["cycle"].copy(), position=v["position"].copy(), velocity=np.zeros(N_LEGS), support_angle=v["support_angle"].copy(),
-        swing_angle=v["swing_angle"].copy(), wall_pitch=v["wall_pitch"].copy(), delta_theta=v["delta_theta"].copy())
+        swing_angle=v["swing_angle"].copy(), wall_pitch=v["wall_pitch"].copy(), delta_theta=v["delta_theta"].copy(),
+        heading_error=v["heading_error"], desired_heading=v["desired_heading"])

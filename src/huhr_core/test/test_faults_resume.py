@@ -55,12 +55,16 @@ def _planner_after(steps: int) -> GaitPlanner:
     return planner
 
 
+def _values(out) -> dict:
+    """What huhr run saves of one step's cpg_state and hip_targets."""
+    return {k: getattr(out, k) for k in (*resume.FLOAT_KEYS, *resume.SCALAR_KEYS, "stance", "cycle")}
+
+
 def test_resume_repeats_the_saved_targets_and_goes_on_like_the_original(tmp_path: Path) -> None:
     original = _planner_after(120)
     out = original.update(2.4, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
-    values = {k: getattr(out, k) for k in resume.FLOAT_KEYS} | {"stance": out.stance, "cycle": out.cycle}
     path = tmp_path / "resume.yaml"
-    resume.write(path, 2_400_000_000, 0.25, values)
+    resume.write(path, 2_400_000_000, 0.25, _values(out))
     saved = resume.load(path)
     assert saved.stamp_ns == 2_400_000_000 and saved.desired_yaw == 0.25
 
@@ -70,13 +74,36 @@ def test_resume_repeats_the_saved_targets_and_goes_on_like_the_original(tmp_path
     assert not np.any(held.velocity)
     np.testing.assert_array_equal(fresh.network.state, original.network.state)
     np.testing.assert_array_equal(fresh.network.cycles, original.network.cycles)
-    # one step on, the oscillators are where the original's are (the heading filter starts over)
+    # one step on, the restarted planner is the original, bit for bit: the network, the held
+    # support angles, the heading filter and the slew of psi_d all went on from the saved state
     a = original.update(2.42, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
     b = fresh.update(2.42, 0.0, 0.1, 0.0, False, np.zeros(6), 0.0)
-    np.testing.assert_allclose(b.u, a.u, atol=1e-12)
-    np.testing.assert_allclose(b.v, a.v, atol=1e-12)
-    stance = a.stance & b.stance
-    np.testing.assert_allclose(b.position[stance], a.position[stance], atol=1e-9)  # stance legs: held support angles
+    for key in (*resume.FLOAT_KEYS, *resume.SCALAR_KEYS, "stance", "cycle"):
+        np.testing.assert_array_equal(getattr(b, key), getattr(a, key), err_msg=key)
+
+
+def test_a_restart_mid_turn_goes_on_with_the_turn(tmp_path: Path) -> None:
+    """An operator turn of 1 rad slews psi_d at gait.desired_yaw_rate; a restart halfway through
+    takes psi_d and the filtered error of (19) from the file, instead of jumping to the command."""
+    p = load_params()
+    original = _planner_after(120)
+    for k in range(121, 121 + 50):  # 1 s of the turn: psi_d is half way (0.5 rad/s)
+        out = original.update(0.02 * k, 0.0, 0.1, 1.0, False, np.zeros(6), 0.0)
+    assert 0.3 < out.desired_heading < 0.9 and out.desired_heading == pytest.approx(p.gait.desired_yaw_rate * 0.98, abs=0.03)
+    path = tmp_path / "resume.yaml"
+    resume.write(path, round(out.t * 1e9), 1.0, _values(out))
+    fresh = GaitPlanner(p)
+    resume.apply(resume.load(path), fresh)
+    t = out.t + 0.02
+    a, b = original.update(t, 0.0, 0.1, 1.0, False, np.zeros(6), 0.0), fresh.update(t, 0.0, 0.1, 1.0, False, np.zeros(6), 0.0)
+    assert b.desired_heading == a.desired_heading < 1.0 and b.heading_error == a.heading_error
+    np.testing.assert_array_equal(b.position, a.position)
+    # what the restart did before: psi_d at the command at once, the filter from the raw error
+    cold = GaitPlanner(p)
+    cold.network.set_state(np.column_stack([out.u, out.v]), out.cycle)
+    cold.was_stance, cold.held_support, cold.last_t = out.stance.copy(), out.support_angle.copy(), out.t
+    c = cold.update(t, 0.0, 0.1, 1.0, False, np.zeros(6), 0.0)
+    assert c.desired_heading == 1.0 and abs(c.heading_error - a.heading_error) > 0.3
 
 
 @pytest.mark.parametrize(("edit", "key"), [
@@ -87,11 +114,13 @@ def test_resume_repeats_the_saved_targets_and_goes_on_like_the_original(tmp_path
     (lambda d: d.__setitem__("cycle", [-1] * 6), "cycle"),
     (lambda d: d.__setitem__("stamp_ns", 1.5), "stamp_ns"),
     (lambda d: d.__setitem__("desired_yaw", "north"), "desired_yaw"),
+    (lambda d: d.pop("heading_error"), "heading_error"),
+    (lambda d: d.__setitem__("desired_heading", 7.0), "desired_heading"),
 ])
 def test_bad_resume_files_name_the_key(tmp_path: Path, edit, key: str) -> None:
     out = _planner_after(3).update(0.06, 0.0, 0.0, 0.0, False, np.zeros(6), 0.0)
     path = tmp_path / "r.yaml"
-    resume.write(path, 60_000_000, 0.0, {k: getattr(out, k) for k in resume.FLOAT_KEYS} | {"stance": out.stance, "cycle": out.cycle})
+    resume.write(path, 60_000_000, 0.0, _values(out))
     doc = yaml.safe_load(path.read_text())
     edit(doc)
     path.write_text(yaml.safe_dump(doc))

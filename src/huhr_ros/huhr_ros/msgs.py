@@ -189,6 +189,8 @@ def fill_cpg_state(msg: Any, out: Any) -> Any:
     msg.phase = np.asarray(out.phase, dtype=np.float64)
     msg.stance = [bool(s) for s in out.stance]
     msg.cycle = np.clip(np.asarray(out.cycle), 0, 2**32 - 1).astype(np.uint32)
+    msg.heading_error = float(out.heading_error)
+    msg.desired_heading = float(out.desired_heading)
     return msg
 
 

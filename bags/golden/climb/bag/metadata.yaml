@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 12000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 6832
+  message_count: 7009
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -65,7 +65,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 203
+    message_count: 239
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -248,23 +248,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 7
+    message_count: 149
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -331,54 +316,10 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 11
+    message_count: 10
   - topic_metadata:
       name: /huhr/hip_efforts
       type: huhr_msgs/msg/HipEfforts
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 601
-  - topic_metadata:
-      name: /huhr/cpg_state
-      type: huhr_msgs/msg/CpgState
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 601
-  - topic_metadata:
-      name: /huhr/hip_targets
-      type: huhr_msgs/msg/HipTargets
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -421,8 +362,52 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 601
   - topic_metadata:
+      name: /huhr/cpg_state
+      type: huhr_msgs/msg/CpgState
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 601
+  - topic_metadata:
       name: /huhr/gait_mode
       type: huhr_msgs/msg/GaitMode
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 601
+  - topic_metadata:
+      name: /huhr/hip_targets
+      type: huhr_msgs/msg/HipTargets
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -452,6 +437,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 12000000000
-    message_count: 6832
+    message_count: 7009
   custom_data: {}
   ros_distro: jazzy

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 8000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 4613
+  message_count: 4684
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -301,7 +301,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 1
+    message_count: 72
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -467,6 +467,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 8000000000
-    message_count: 4613
+    message_count: 4684
   custom_data: {}
   ros_distro: jazzy
