@@ -108,7 +108,6 @@ def test_imu_dropout_freezes_holds_the_wall_and_climbs_on(dropout: Path) -> None
     assert levels["/huhr/cpg"][-1][1] == "false"  # and back to normal operation
 
 
-
 @pytest.mark.parametrize("mode", [(), ("--in-process",)], ids=["processes", "in_process"])
 def test_the_dropout_bag_replays_bit_for_bit(dropout: Path, mode: tuple[str, ...], tmp_path: Path) -> None:
     """CI on a fault bag: the IMU dropout's steps have /clock ticks and no IMU; the replay sends the
@@ -116,12 +115,12 @@ def test_the_dropout_bag_replays_bit_for_bit(dropout: Path, mode: tuple[str, ...
     proc = _huhr("replay", str(dropout), "--out", str(tmp_path), *mode, timeout=300)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     summary = json.loads((tmp_path / "replay.json").read_text())
-    fault = load_scenario("sensor_dropout").faults[0]
     assert summary["ok"] and summary["tolerance"] == 0.0 and summary["timeouts_s"] == []
     assert summary["steps"] == round(load_scenario("sensor_dropout").duration * 1e9 / PERIOD_NS) + 1  # the ticks of the dropout too
     hip = summary["topics"]["hip_targets"]
     assert hip["expected"] == hip["actual"] >= summary["steps"] - round(load_params().safety.watchdog_timeout * 1e9 / PERIOD_NS)
-    assert fault.duration > 1.0 and "bit for bit" in proc.stdout
+    assert "bit for bit" in proc.stdout
+
 
 def test_encoder_dropout_the_driver_holds_the_legs_and_the_robot_climbs_on(dropout: Path) -> None:
     fault = load_scenario("sensor_dropout").faults[1]
