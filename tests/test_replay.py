@@ -126,3 +126,21 @@ def test_a_bag_without_its_scenario_asks_for_one(tmp_path: Path) -> None:
 def test_a_bad_override_is_one_line_and_exit_2() -> None:
     _one_line_error(_huhr("replay", str(GOLDEN / "floor"), "--set", "hip_motor.kp=-1.0", timeout=60), "hip_motor.kp")
     _one_line_error(_huhr("replay", str(GOLDEN / "floor"), "--set", "hip_motor.kpp=1.0", timeout=60), "hip_motor.kpp")
+
+
+def test_the_steps_include_dropout_ticks_and_what_each_step_waits_for(tmp_path: Path) -> None:
+    """RunBag.steps and replay.due_outputs on a run whose IMU is missing at one tick: the tick is
+    a step; it waits only for the outputs the bag has at it; a step with an IMU waits for all."""
+    from huhr_bringup.bagdata import RunBag
+    from huhr_bringup.replay import due_outputs
+
+    run = RunBag(path=tmp_path, run_dir=None, namespace="/huhr")
+    run.stepped = {"imu": {0: b"", 2: b"", 3: b""}, "hip_efforts": {1: b"", 2: b""}, "thrust": {2: b""}}
+    run.clock = {0: b"", 1: b"", 2: b"", 3: b"", 4: b""}  # 4: after the last IMU, not a step
+    outputs = ["hip_efforts", "thrust"]
+    assert run.steps == [0, 1, 2, 3] and not run.sensed(1) and run.sensed(3)
+    assert due_outputs(run, 1, outputs) == ["hip_efforts"]  # a dropout tick: what the bag has
+    assert due_outputs(run, 2, outputs) == outputs
+    assert due_outputs(run, 3, outputs) == outputs  # sensed, nothing recorded: every output is due
+    run.stepped["hip_efforts"].pop(1)
+    assert due_outputs(run, 1, outputs) == []  # a dropout tick with nothing recorded waits for nothing

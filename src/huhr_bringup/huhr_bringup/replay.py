@@ -195,6 +195,15 @@ def finish_timing(result: ReplayResult, steps: list[int], started: float) -> Non
     result.sim_s = (steps[-1] - steps[0] + period) / 1e9
 
 
+def due_outputs(run: RunBag, stamp: int, outputs: list[str]) -> list[str]:
+    """The outputs step ``stamp`` waits for, in both replay modes: those the bag has at its stamp
+    (all of them when it has none). A tick of a sensor dropout (no IMU at the stamp) waits only for
+    what the bag has: its outputs may come with a later tick, when a watchdog trips, and it is not
+    a timeout when they do not come now (the comparison finds anything missing)."""
+    recorded = [t for t in outputs if stamp in run.stepped[t]]
+    return recorded or (outputs if run.sensed(stamp) else [])
+
+
 def _operator_schedule(run: RunBag, steps: list[int]) -> dict[int, list[tuple[str, bytes]]]:
     """Step index -> operator messages to send after its outputs: those logged at or after its
     stamp and before the next step's (before step 0: after step 0)."""
@@ -286,11 +295,8 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
             for t in inputs:
                 if stamp in run.stepped[t]:
                     pubs[t].publish(run.stepped[t][stamp])
-            sensed = run.sensed(stamp)
-            want = [t for t in outputs if stamp in run.stepped[t]] or (outputs if sensed else [])
-            # A tick of a sensor dropout is not a timeout when its outputs do not come: they may come
-            # with a later tick, when a watchdog trips (the comparison finds anything missing). It
-            # waits DROPOUT_WAIT_S for them, so that the ticks go out no faster than the nodes act.
+            sensed, want = run.sensed(stamp), due_outputs(run, stamp, outputs)
+            # A dropout tick waits at most DROPOUT_WAIT_S, so that the ticks go out no faster than the nodes act.
             done = graph.spin_until(lambda w=want, s=stamp: all(s in received[t] for t in w) or bool(dead()),
                                     step_timeout if sensed else min(step_timeout, DROPOUT_WAIT_S))
             if dead():

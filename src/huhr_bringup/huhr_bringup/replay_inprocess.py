@@ -125,7 +125,7 @@ def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: d
 
     from huhr_bringup.msgtools import message_class
     from huhr_bringup.recorder import header_stamp_ns as cdr_stamp_ns
-    from huhr_bringup.replay import _OUTPUT_TYPES, _operator_schedule, finish_timing, progress_line
+    from huhr_bringup.replay import _OUTPUT_TYPES, _operator_schedule, due_outputs, finish_timing, progress_line
     from huhr_bringup.run import NODES, controller_params
     from huhr_ros.msgs import time_from_ns
 
@@ -182,10 +182,7 @@ def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: d
                 if router.failure is not None:
                     result.problems.append(router.failure)
                     break
-                # A tick of a sensor dropout is not a timeout when its outputs do not come now: they may
-                # come with a later tick, when a watchdog trips; the comparison finds anything missing.
-                want = [t for t in outputs if stamp in run.stepped[t]] or outputs
-                if run.sensed(stamp) and not all(stamp in raw[t] for t in want):
+                if run.sensed(stamp) and not all(stamp in raw[t] for t in due_outputs(run, stamp, outputs)):
                     result.timeouts.append(stamp)
                     if len(result.timeouts) >= max_timeouts:
                         result.problems.append(f"the nodes gave no outputs for {max_timeouts} steps (last at t = {stamp / 1e9:.2f} s); "
