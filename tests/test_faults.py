@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from huhr_bringup.run import FAULT_STEP_WALL
 from huhr_core import resume
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
@@ -215,7 +216,14 @@ def test_killed_recorder_bag_recovers_and_recording_goes_on(crashes: Path, tmp_p
     later = [_stamp(m) / 1e9 for m in _read(crashes / "bag.1", ("/huhr/thrust",))["/huhr/thrust"]]
     end = load_scenario("node_crashes").duration
     assert later and min(later) > killed_at and max(later) >= end - 0.1  # the restarted recorder took over to the end
-    assert min(later) - killed_at <= 1.5, (min(later), killed_at)  # the bridge was paced while it was away: a short gap
+    # The bridge was paced while it was away (one step per FAULT_STEP_WALL wall seconds, from the kill
+    # until it had recorded thrust): the gap is a few steps per wall second of the restart, however
+    # slow the machine. (A bound in sim seconds held on an idle machine and failed on a loaded one.)
+    restart = next(e for e in json.loads((crashes / "faults.json").read_text())["restarts"] if e["process"] == "recorder")
+    period = PERIOD_NS / 1e9
+    assert killed_at < min(later) <= restart["back_at"] + period, (min(later), restart)
+    paced_steps = restart["wall_to_back_s"] / FAULT_STEP_WALL
+    assert (min(later) - killed_at) / period <= paced_steps + 10, (min(later), killed_at, restart)
     # the robot is unaffected: from before the kill to the end, every step has every output
     run = dict(np.load(crashes / "run.npz"))
     t = run["t"][run["t"] >= killed_at - 1.0]

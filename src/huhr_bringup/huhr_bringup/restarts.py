@@ -30,8 +30,6 @@ class Event:
     wall_to_back_s: float | None = None
     wall_died: float = 0.0
     """time.monotonic() when the supervisor saw it dead."""
-    old_gids: set = field(default_factory=set)
-    """The recorder: its subscriptions before the restart (a killed one's linger in the graph)."""
 
     @property
     def sim_to_back_s(self) -> float | None:
@@ -66,6 +64,6 @@ class RestartPolicy:
         out = []
         for e in self.events:
             d = asdict(e)
-            del d["wall_died"], d["old_gids"]
+            del d["wall_died"]
             out.append({**d, "sim_to_back_s": e.sim_to_back_s})
         return out

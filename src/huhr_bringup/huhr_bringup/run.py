@@ -377,16 +377,12 @@ class _Supervisor:
                 event.back_at, event.wall_to_back_s = back, time.monotonic() - event.wall_died
                 print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
                       f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
-                if name == "recorder":
-                    self.recorder_missed = len(self.data["thrust"])
+                if name == "recorder":  # what it counts it has; the rest it cannot have
+                    self.recorder_missed = len(self.data["thrust"]) - self.recorder_diag.count(f"{self.namespace}/thrust")
             if back is not None and self._going_on(name, back):
                 del self.down[name]
                 if not self.down:
                     self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
-
-    def _recorder_gids(self) -> set[bytes]:
-        infos = self.graph.node.get_subscriptions_info_by_topic(f"{self.namespace}/thrust")
-        return {bytes(i.endpoint_gid) for i in infos if i.node_name == "recorder"}
 
     def pending_kills(self) -> set[str]:
         """Processes the scenario killed that have not been restarted yet (the run ended first)."""
@@ -410,7 +406,6 @@ class _Supervisor:
         self.old.append(p)
         self.graph.spin_for(event.delay_s)
         if name == "recorder":
-            event.old_gids = self._recorder_gids()
             self.procs[name] = _start_recorder(self.out, self.logs, self.namespace, self.env, event.attempt)
             self.recorder_diag.latest = {}
         else:
@@ -475,8 +470,11 @@ class _Supervisor:
         if name in OUTPUTS:
             later = [s for s in self.data[OUTPUTS[name]] if s > died_ns]
             return min(later) / 1e9 if later else None
-        if name == "recorder":  # back once a new recorder subscription is on thrust (a killed one's linger: by GID)
-            back = bool(self.recorder_diag.latest) or bool(self._recorder_gids() - event.old_gids)
+        if name == "recorder":
+            # Back once it says (1 Hz diagnostics) it has recorded thrust. Not when its subscription shows in
+            # the graph: the allocator matches it later, and at full speed on a loaded machine the bridge
+            # ran 2.5 s of sim time in between, none of it recorded.
+            back = self.recorder_diag.count(f"{self.namespace}/thrust") > 0
         else:
             back = bool(self.diags[name].latest) and self.diags[name].count("steps") > 0
         return max(self.data["truth"], default=0) / 1e9 if back else None
