@@ -9,6 +9,7 @@
 
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_sim_bridge</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

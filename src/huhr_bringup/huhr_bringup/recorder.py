@@ -25,9 +25,13 @@ Parameters:
 
 As `ros2 bag record` does, a topic is subscribed to once it has a publisher, whose QoS is then
 known (publishers seen later add theirs to metadata.yaml). Log times are the node's clock: with
-`use_sim_time`, /clock time (0 before the first /clock message). After `kill -9` at most the chunk
-in progress is lost: at most `chunk_size` bytes or `flush_period` seconds of messages. Per-topic received counts, and the number of messages
-written to disk (`flushed_messages`), go to /diagnostics at 1 Hz.
+`use_sim_time`, /clock time. A message that comes before the first /clock message is held and
+written with that message's time, so that log times never jump back to 0 (a recorder restarted
+mid-run met this; `ros2 bag record --use-sim-time` drops such messages instead); held messages
+still unwritten at shutdown are written with time 0, so nothing is lost. After `kill -9` at most the chunk
+in progress is lost: at most `chunk_size` bytes or `flush_period` seconds of messages. Per-topic recorded counts, the number of messages
+written to disk (`flushed_messages`) and of those held for the first /clock (`held_messages`) go
+to /diagnostics at 1 Hz.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ import signal
 import struct
 import sys
 import time
+from typing import Any
 from pathlib import Path
 
 from huhr_bringup.bag_writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, MIN_CHUNK_SIZE, BagWriter, Topic
@@ -223,6 +228,15 @@ def make_node(argv: list[str]):
             self.topics: dict[str, _Recorded] = {}
             self.skipped: set[str] = set()
             self.finished = False
+            self.sim_time = bool(self.get_parameter("use_sim_time").value)
+            self.clock_ns: int | None = None
+            """The latest /clock time (sim time only); None until the first /clock message."""
+            self.held: list[tuple[_Recorded, bytes]] = []
+            if self.sim_time:  # its own subscription: the time source's callback may run after a message's
+                from rosgraph_msgs.msg import Clock as ClockMsg
+
+                clock_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
+                self.create_subscription(ClockMsg, "/clock", self.on_clock, clock_qos)
             from diagnostic_msgs.msg import DiagnosticArray
 
             self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -289,12 +303,24 @@ def make_node(argv: list[str]):
             self.topics[name] = topic
             self.get_logger().info(f"subscribed to {name} [{typename}]")
 
+        def on_clock(self, msg: Any) -> None:
+            self.clock_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+            held, self.held = self.held, []
+            for topic, data in held:
+                self.write(topic, data, self.clock_ns)
+
         def on_message(self, topic: _Recorded, data: bytes) -> None:
             if self.finished:
                 return
+            if self.sim_time and self.clock_ns is None:
+                self.held.append((topic, data))
+                return
             now = self.get_clock().now().nanoseconds
+            self.write(topic, data, now if self.clock_ns is None else max(now, self.clock_ns))
+
+        def write(self, topic: _Recorded, data: bytes, log_ns: int) -> None:
             publish = header_stamp_ns(data) if topic.has_header else None
-            self.bag.write(topic.entry, now, data, publish if publish is not None else now)
+            self.bag.write(topic.entry, log_ns, data, publish if publish is not None else log_ns)
 
         def publish_diagnostics(self) -> None:
             from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -308,6 +334,7 @@ def make_node(argv: list[str]):
             status.values = [KeyValue(key=t.entry.name, value=str(t.entry.count)) for t in self.topics.values()]
             status.values.append(KeyValue(key="flushed_messages", value=str(self.bag.flushed)))
             status.values.append(KeyValue(key="files", value=str(len(self.bag.files))))
+            status.values.append(KeyValue(key="held_messages", value=str(len(self.held))))
             msg.status = [status]
             self.diag_pub.publish(msg)
 
@@ -315,6 +342,9 @@ def make_node(argv: list[str]):
         def finish(self) -> str:
             if self.finished:
                 return ""
+            for topic, data in self.held:  # no /clock came: at the node's time (0), not lost
+                self.write(topic, data, self.get_clock().now().nanoseconds)
+            self.held = []
             self.finished = True
             self.bag.close()
             bag = self.bag

@@ -193,3 +193,80 @@ def test_bad_parameters_are_one_line_and_exit_2(params, expect: str) -> None:
     assert proc.returncode == 2, out
     assert expect in out and "Traceback" not in out
     assert len(out.strip().splitlines()) == 1, out
+
+
+def test_with_sim_time_messages_before_the_first_clock_get_its_time_not_zero(tmp_path: Path) -> None:
+    """A recorder that starts before /clock (one restarted mid-run) holds what comes first and writes
+    it at the first /clock time; without any /clock, shutdown writes it at 0: log times never jump
+    back, and nothing is lost."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rosbags.highlevel import AnyReader
+    from rosgraph_msgs.msg import Clock
+
+    first_clock = stamp_ns(10)
+    cases = {"clock": tmp_path / "clock", "no_clock": tmp_path / "no_clock"}
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = Node("recorder_clock_test", context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    try:
+        pub = node.create_publisher(HipEfforts, HIP_TOPIC, QOS)
+        clock = node.create_publisher(Clock, "/clock", QOS)
+        diag: dict[str, int] = {}
+
+        def on_diag(msg: DiagnosticArray) -> None:
+            for status in msg.status:
+                if status.name == "/huhr/recorder":
+                    diag.update({kv.key: int(kv.value) for kv in status.values})
+
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+
+        def send(i: int) -> None:
+            msg = HipEfforts()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns(i), 1_000_000_000)
+            msg.effort = efforts(i)
+            pub.publish(msg)
+
+        for case, bag in cases.items():
+            diag.clear()
+            proc = start_recorder(f"output:={bag}", f"topics:=[{HIP_TOPIC}]", "use_sim_time:=true")
+            try:
+                spin_until(executor, lambda: pub.get_subscription_count() and clock.get_subscription_count() >= 1, 20.0,
+                           "the recorder's subscriptions", proc)
+                for i in range(5):
+                    send(i)
+                spin_until(executor, lambda: diag.get("held_messages") == 5 and diag.get(HIP_TOPIC) == 0, 15.0,
+                           "the recorder to hold the 5 messages", proc)
+                if case == "clock":
+                    msg = Clock()
+                    msg.clock.sec, msg.clock.nanosec = divmod(first_clock, 1_000_000_000)
+                    clock.publish(msg)
+                    spin_until(executor, lambda: diag.get(HIP_TOPIC) == 5 and diag.get("held_messages") == 0, 15.0,
+                               "the held messages to be written", proc)
+                    for i in range(5, 8):
+                        send(i)
+                    spin_until(executor, lambda: diag.get(HIP_TOPIC) == 8, 15.0, "the later messages", proc)
+                proc.send_signal(signal.SIGINT)
+                log, _ = proc.communicate(timeout=15)
+                assert proc.returncode == 0, log
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+
+    def log_times(bag: Path) -> list[tuple[int, int]]:
+        with AnyReader([bag]) as reader:
+            (conn,) = [c for c in reader.connections if c.topic == HIP_TOPIC]
+            return [(t, int(reader.deserialize(raw, conn.msgtype).effort[0])) for _c, t, raw in reader.messages(connections=[conn])]
+
+    got = log_times(cases["clock"])
+    assert [i for _t, i in got] == list(range(8))  # every message, in order
+    assert [t for t, _i in got[:5]] == [first_clock] * 5  # held, then written at the first /clock
+    assert all(t >= first_clock for t, _i in got[5:])  # the node's sim clock from then on: never back to 0
+    assert log_times(cases["no_clock"]) == [(0, i) for i in range(5)]  # never a /clock: at 0, not lost
