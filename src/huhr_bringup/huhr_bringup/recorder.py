@@ -28,10 +28,10 @@ known (publishers seen later add theirs to metadata.yaml). Log times are the nod
 `use_sim_time`, /clock time. A message that comes before the first /clock message is held and
 written with that message's time, so that log times never jump back to 0 (a recorder restarted
 mid-run met this; `ros2 bag record --use-sim-time` drops such messages instead); held messages
-still unwritten at shutdown are written with time 0, so nothing is lost. After `kill -9` at most the chunk
-in progress is lost: at most `chunk_size` bytes or `flush_period` seconds of messages. Per-topic recorded counts, the number of messages
-written to disk (`flushed_messages`) and of those held for the first /clock (`held_messages`) go
-to /diagnostics at 1 Hz.
+still unwritten at shutdown are written with time 0, so nothing is lost. After `kill -9` at most
+the chunk in progress is lost: at most `chunk_size` bytes or `flush_period` seconds of messages.
+Per-topic recorded counts, the number of messages written to disk (`flushed_messages`) and of
+those held for the first /clock (`held_messages`) go to /diagnostics at 1 Hz.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ import signal
 import struct
 import sys
 import time
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 from huhr_bringup.bag_writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, MIN_CHUNK_SIZE, BagWriter, Topic
 
