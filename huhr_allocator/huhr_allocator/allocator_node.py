@@ -5,9 +5,10 @@
 
 For each step t_k it joins ``imu``, ``joint_states``, ``gait_mode``, ``cpg_state`` and
 ``hip_efforts`` stamped t_k and runs huhr_core.allocation.ThrustPlanner.update(tau, q, a_i,
-attitude, theta_bar_i, transition): the no-slip pressing force of each stance leg from its hip
-torque, the restoring wrench g(t) of (8), the roll moment -k_phi phi and the basic thrust on
-T3, T4 in the transition, allocated by the pseudo-inverse of C_T with prioritised,
+attitude, theta_bar_i, transition, heading error): the no-slip pressing force of each stance leg
+from its hip torque, the restoring wrench g(t) of (8), the roll moment -k_phi phi and the basic
+thrust on T3, T4 in the transition, outside it the yaw moment -allocation.yaw_gain times
+``cpg_state.heading_error`` (beyond the paper; 0 turns it off), allocated by the pseudo-inverse of C_T with prioritised,
 direction-preserving desaturation. It publishes ``thrust`` stamped t_k, frame base_link:
 T1..T8 within +-thrusters.limit, the saturated flags, and the requested and unallocated wrenches
 converted from the paper's body frame to base_link (huhr_core.frames.wrench_to_ros).
@@ -65,7 +66,7 @@ class AllocatorNode(ControllerNode):
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
         self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
-        self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance), qos.CONTROL)
+        self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance_and_heading_error), qos.CONTROL)
         self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
         self.join = self.make_join("imu", INPUTS[1:])
         self.setup_watchdog(INPUTS)
@@ -93,11 +94,11 @@ class AllocatorNode(ControllerNode):
 
     def _step(self, joined: Joined) -> bool:
         v = joined.values
-        quat, (q, _dq), mode, stance, tau = v["imu"], v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
+        quat, (q, _dq), mode, (stance, heading_error), tau = v["imu"], v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
         level = body_attitude(quat, 0.0)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
         att = level if ref == 0.0 else body_attitude(quat, ref)
-        result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION)
+        result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error)
         limit = self.params.thrusters.limit
         if not (msgs.all_finite(result.thrust, result.requested, result.unallocated) and np.all(np.abs(result.thrust) <= limit)):
             self.diag.nonfinite(f"thrust {result.thrust}")

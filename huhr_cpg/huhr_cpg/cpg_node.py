@@ -7,7 +7,9 @@ For each step t_k it joins ``imu`` and ``gait_mode`` stamped t_k and runs
 huhr_core.planner.GaitPlanner.update: the network advances by the difference of input stamps
 (never by wall or node time), so the same stamped inputs give the same targets. Pitch, roll and
 the in-plane heading come from huhr_core.attitude.body_attitude, measured in the plane that
-``GaitMode`` and the scenario give (ModeOutput.reference_pitch). It publishes ``cpg_state`` and
+``GaitMode`` and the scenario give (ModeOutput.reference_pitch); the heading's rate, for the
+filter of (19) (``gait.heading_gyro``), from the IMU's angular_velocity (attitude.heading_rate),
+unless its angular_velocity_covariance[0] is -1 (no gyro: the filter is a low-pass). It publishes ``cpg_state`` and
 ``hip_targets`` (continuous, unwrapped angles) stamped t_k.
 
 ``desired_yaw`` (std_msgs/Float64, rad, the heading in the plane: on the floor the yaw from +x,
@@ -59,7 +61,7 @@ from std_msgs.msg import Float64
 
 from huhr_core import resume
 from huhr_core.angles import wrap_to_pi
-from huhr_core.attitude import body_attitude
+from huhr_core.attitude import body_attitude, heading_rate
 from huhr_core.mode import TRANSITION
 from huhr_core.params import Params
 from huhr_core.planner import GaitPlanner
@@ -105,7 +107,7 @@ class CpgNode(ControllerNode):
                                    f"desired yaw {self.desired_yaw:g} rad")
         self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
         self.pub_targets = self.advertise(HipTargets, "hip_targets", qos.CONTROL)
-        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_motion), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(Float64, "desired_yaw", self._on_desired_yaw, qos.OPERATOR)
         self.join = self.make_join("imu", ["gait_mode"], on_time_reset=self._on_time_reset)
@@ -177,12 +179,13 @@ class CpgNode(ControllerNode):
             self._resume_pending = not self._consumers_back(joined.stamp_ns)
             return self.safe_step(joined.stamp_ns, joined)
         t = msgs.seconds(joined.stamp_ns)
-        q, mode = joined.values["imu"], joined.values["gait_mode"]
+        (q, omega), mode = joined.values["imu"], joined.values["gait_mode"]
         level = body_attitude(q, 0.0)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
         att = level if ref == 0.0 else body_attitude(q, ref)
+        rate = None if omega is None else heading_rate(att.matrix, omega, ref)  # no gyro: the low-pass alone
         out = self.planner.update(t, att.pitch, att.heading, self.desired_yaw, mode.mode == TRANSITION, mode.leg_wall_pitch,
-                                  mode.from_pitch)
+                                  mode.from_pitch, rate)
         if not msgs.all_finite(out.u, out.v, out.phase, out.position, out.velocity, out.support_angle, out.swing_angle,
                                out.wall_pitch, out.delta_theta, out.heading_error, out.desired_heading):
             self.diag.nonfinite(f"cpg_state/hip_targets at t = {t:.9g} s")

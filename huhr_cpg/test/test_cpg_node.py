@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from huhr_core.angles import wrap_to_pi
-from huhr_core.attitude import Attitude, body_attitude, quaternion_from_attitude
+from huhr_core.attitude import Attitude, body_attitude, heading_rate, quaternion_from_attitude
 from huhr_core.mode import TRANSITION, ModeSwitcher
 from huhr_core.params import load_params
 from huhr_core.planner import GaitPlanner
@@ -94,14 +94,16 @@ def test_cpg_outputs_equal_the_core(node) -> None:
         if k == BAD_MODE_STEP:
             mode_msg.leg_wall_pitch[0] = math.inf
         pub_mode.publish(mode_msg)
-        pub_imu.publish(imu_msg([math.nan, 0, 0, 1] if k == NAN_IMU_STEP else q, t_ns))
+        omega = (0.01, -0.02, 0.3 * math.sin(t))  # rad/s: the gyro, for the heading filter of (19)
+        pub_imu.publish(imu_msg([math.nan, 0, 0, 1] if k == NAN_IMU_STEP else q, t_ns, omega))
         if k in (NAN_IMU_STEP, BAD_MODE_STEP):
             graph.spin_for(0.3)
             assert t_ns not in targets and t_ns not in states
             continue
-        att = body_attitude(q, mode.reference_pitch(body_attitude(q, 0.0).pitch))
+        ref = mode.reference_pitch(body_attitude(q, 0.0).pitch)
+        att = body_attitude(q, ref)
         args = (att.pitch, att.heading)
-        rest = (mode.mode == TRANSITION, mode.leg_wall_pitch, mode.from_pitch)
+        rest = (mode.mode == TRANSITION, mode.leg_wall_pitch, mode.from_pitch, heading_rate(att.matrix, omega, ref))
         expected[t_ns] = planner.update(t, *args, desired, *rest)
         other = unchanged.update(t, *args, scenario.desired_yaw, *rest)
         differs = differs or not np.array_equal(other.position, expected[t_ns].position)

@@ -68,6 +68,7 @@
       theta_s_max: 1.3                # rad, clamp of (19) (notes 5), chosen
       theta_s2_max: 2.6               # rad, upper bound of the solution of (11), chosen
       heading_filter: 0.5             # s, low-pass on the heading error of (19) (IMU yaw noise 1 deg RMS), chosen
+      heading_gyro: 1                 # 1 = that filter predicts with the gyro (complementary, no lag), 0 = low-pass only; chosen (README, "Against stance slip")
       max_desired_yaw: 12.5664        # rad, |desired_yaw| accepted up to two turns (then wrapped); 1e9 is a mistake, rejected; chosen
       desired_yaw_rate: 0.5           # rad/s, slew of a commanded heading change (a step of 0.4 rad takes 0.8 s), chosen
       timing: 1                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (README, "Against stance slip")
@@ -80,10 +81,11 @@
       min_normal_force: 5.0           # N per stance leg even at zero torque, chosen (keeps the buoyant robot's legs on the plane)
       transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper
       hip_reaction_gain: 0.0          # pitch moment -gain * sum(stance tau), beyond the paper (0 = paper)
+      yaw_gain: 2.0                   # N m/rad, thrusters' yaw moment -gain * heading error, beyond the paper (0 = paper); chosen (README, "Against stance slip")
     switching:
       distance_threshold: 0.5         # D of (21), m, chosen: front legs reach a 45-90 deg plane here
       pitch_threshold: 0.1            # vartheta of (21), rad, chosen
-      pitch_rise: 0.3                 # rad, c1 fallback without range sensor (Sec. IV), chosen above the gait wobble
+      pitch_rise: 0.15                # rad, c1 fallback without range sensor (Sec. IV), chosen: 1.5x the largest 2 s rise on the floor (0.10, in the initial turn); the front legs at a wall kick the pitch by 0.15-0.3
       pitch_rise_window: 2.0          # s, window of that pitch-rise detector, chosen
       middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
       rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from huhr_core.allocation import ThrustPlanner
-from huhr_core.attitude import body_attitude
+from huhr_core.attitude import body_attitude, heading_rate
 from huhr_core.mode import TRANSITION, ModeSwitcher
 from huhr_core.params import Params
 from huhr_core.pd import pd_torque
@@ -72,9 +72,10 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         transition = mode.mode == TRANSITION
         att = body_attitude(imu.orientation_xyzw, mode.reference_pitch(pitch_now))
         desired = scenario.desired_yaw_at(t)
-        cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch)
+        rate = heading_rate(att.matrix, imu.angular_velocity, mode.reference_pitch(pitch_now))
+        cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch, rate)
         tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
-        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition)
+        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error)
         sim.apply_efforts(tau)
         sim.apply_thrust(alloc.thrust)
         gt, contacts = sim.ground_truth(), sim.leg_contacts()

@@ -124,6 +124,8 @@ def wrench_request(
     up_body: ArrayLike | None = None,
     leg_normals: ArrayLike | None = None,
     hip_reaction_gain: float = 0.0,
+    yaw_gain: float = 0.0,
+    heading_error: float = 0.0,
 ) -> NDArray[np.float64]:
     """The body wrench of (17) (transition) or (7) + (8) (climbing), paper body frame.
 
@@ -131,6 +133,8 @@ def wrench_request(
     leg_wall_pitch: theta_bar_i (6,); r_b: centre of buoyancy in the paper body frame.
     up_body (3,) and leg_normals (6, 3), when given, replace the e_up of (8) and the normals of
     (5) by their values from the full orientation (exact on a vertical wall).
+    yaw_gain, heading_error: beyond the paper, outside a transition, a moment -yaw_gain *
+    heading_error about the plane's outward normal (the axis the heading of (19) turns about).
     """
     stance_mask = np.asarray(stance, dtype=bool)
     f_x, f_y = torque_force_components(tau, q, theta, leg_wall_pitch, l_r)
@@ -148,6 +152,12 @@ def wrench_request(
     # -gain * sum(tau_i) over the stance legs cancels it.
     m_z = -hip_reaction_gain * float(np.sum(np.where(stance_mask, np.asarray(tau, dtype=float), 0.0)))
     request = np.concatenate([force, [m_x, 0.0, m_z]])
+    if yaw_gain and not transition:
+        # Beyond the paper: skid steering by (19) alone is friction-limited (the body turned at about
+        # 30 % of the rate the strides ask for), so every stance leg scrubbed through the turn. The
+        # thrusters supply the yaw moment the scrubbing legs resist (README, "Against stance slip").
+        normal = np.asarray(leg_normals, dtype=float)[0] if leg_normals is not None else np.array([0.0, 1.0, 0.0])
+        request[3:] += -yaw_gain * heading_error * normal
     if up_body is None:
         return request - restoring_wrench(theta, phi, buoyancy, weight, r_b)
     return request - restoring_wrench_from_up(up_body, buoyancy, weight, r_b)
@@ -174,8 +184,10 @@ class ThrustPlanner:
         attitude: BodyAttitude,
         leg_wall_pitch: ArrayLike,
         transition: bool,
+        heading_error: float = 0.0,
     ) -> AllocationResult:
-        """Thrusts for the hip torques tau, hip angles q and stance flags a_i at this attitude."""
+        """Thrusts for the hip torques tau, hip angles q and stance flags a_i at this attitude;
+        ``heading_error`` is the cpg's filtered psi - psi_d (CpgState.heading_error), for yaw_gain."""
         p, a = self.params, self.params.allocation
         walls = np.asarray(leg_wall_pitch, dtype=float)
         normals = {w: attitude.normal_in_body(w) for w in set(walls.tolist())}  # one or two planes, not six
@@ -185,6 +197,6 @@ class ThrustPlanner:
             min_normal_force=a.min_normal_force, k_phi=p.control.k_phi, buoyancy=p.buoyancy, weight=p.weight,
             r_b=self.r_b, up_body=attitude.up_body,
             leg_normals=np.array([normals[w] for w in walls.tolist()]),
-            hip_reaction_gain=a.hip_reaction_gain,
+            hip_reaction_gain=a.hip_reaction_gain, yaw_gain=a.yaw_gain, heading_error=heading_error,
         )
         return self.allocator.allocate(request, preset=self.rear_preset if transition else None)

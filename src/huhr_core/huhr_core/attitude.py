@@ -56,6 +56,20 @@ def _heading_of(forward: np.ndarray, plane_pitch: float) -> float:
     return math.atan2(float(forward[1]), float(forward[0]) * math.cos(plane_pitch) + float(forward[2]) * math.sin(plane_pitch))
 
 
+def heading_rate(matrix: np.ndarray, omega_body: ArrayLike, plane_pitch: float) -> float:
+    """d psi / dt of ``plane_heading`` for a body turning at ``omega_body`` (rad/s, base_link, as an
+    IMU's angular_velocity), with ``matrix`` the world-from-body rotation: the exact derivative of
+    atan2(f . l, f . u) for df/dt = omega x f; omega . n when the forward axis f lies in the plane."""
+    f = np.asarray(matrix, dtype=float)[:, 0]
+    w = np.asarray(matrix, dtype=float) @ np.asarray(omega_body, dtype=float)
+    c, s = math.cos(plane_pitch), math.sin(plane_pitch)
+    fu, fl = float(f[0]) * c + float(f[2]) * s, float(f[1])
+    df = np.cross(w, f)
+    dfu, dfl = float(df[0]) * c + float(df[2]) * s, float(df[1])
+    den = fu * fu + fl * fl
+    return (dfl * fu - dfu * fl) / den if den > 1e-12 else 0.0
+
+
 def rotation_matrix(q_xyzw: ArrayLike) -> np.ndarray:
     """World-from-body rotation matrix of a quaternion (x, y, z, w), normalised first.
 

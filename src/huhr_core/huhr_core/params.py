@@ -126,6 +126,8 @@ class Gait:
     theta_s_max: float = spec("rad", "upper clamp of (19)", gt=0, lt=math.pi)
     theta_s2_max: float = spec("rad", "upper bound of the solution of (11)", gt=0, le=math.pi)
     heading_filter: float = spec("s", "time constant of the low-pass on the heading error fed to (19); 0 = none", ge=0, le=10)
+    heading_gyro: int = spec("-", "1: the heading filter predicts with the gyro's turn rate about the plane normal and corrects "
+                             "with the noisy heading (a complementary filter, no lag); 0: low-pass only", ge=0, le=1)
     max_desired_yaw: float = spec("rad", "largest |psi_d| an operator may send; beyond it the command is rejected", gt=0, le=100)
     desired_yaw_rate: float = spec("rad/s", "fastest change of the psi_d that (19) uses, in sim time: a step command slews", gt=0)
     timing: int = spec("-", "timing law of (14)/(18) within each half-cycle: 0 = as printed, sin(pi/2 u_i); 1 = uniform in "
@@ -145,6 +147,8 @@ class Allocation:
     min_normal_force: float = spec("N", "pressing force per stance leg at zero torque", ge=0)
     transition_rear_thrust: float = spec("N", "basic thrust on T3, T4 in transition", ge=0)
     hip_reaction_gain: float = spec("-", "share of the stance hip torques' pitch reaction cancelled by thrust", ge=0, le=2)
+    yaw_gain: float = spec("N m/rad", "thrusters' yaw moment -gain * (filtered heading error of (19)) about the plane normal, "
+                           "outside transitions; 0 = the paper (legs steer alone)", ge=0, le=20)
 
 
 @dataclass(frozen=True)

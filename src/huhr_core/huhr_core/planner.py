@@ -7,7 +7,10 @@ same stamps give the same targets, so a replayed bag reproduces them exactly.
 Refinements of the paper, all to keep the stance legs from slipping (README, "Decisions"):
 
 - The heading error of (19) is low-pass filtered (``gait.heading_filter``): the IMU's 1 deg RMS
-  yaw noise times k_psi = 4 would otherwise shake theta_si by 0.07 rad every step.
+  yaw noise times k_psi = 4 would otherwise shake theta_si by 0.07 rad every step. With
+  ``gait.heading_gyro`` = 1 and a gyro (``heading_rate``), the filter first predicts the error
+  with the measured turn rate and then corrects it toward the noisy heading (a complementary
+  filter): the same noise rejection without the low-pass's lag, which made the turn overshoot.
 - A commanded heading change slews at ``gait.desired_yaw_rate`` (sim time), so that an operator's
   step does not kick the support angles of every leg at once.
 - theta_si is held over each stance: it is taken from (19) (or (11)) at touchdown, while the
@@ -88,9 +91,11 @@ class GaitPlanner:
         transition: bool,
         leg_wall_pitch: ArrayLike,
         from_pitch: float,
+        heading_rate: float | None = None,
     ) -> CpgOutput:
         """Targets for time t. ``pitch`` is the body's theta, ``heading`` psi in the current plane,
-        ``leg_wall_pitch`` theta_bar_i, and ``from_pitch`` the plane being left in a transition."""
+        ``leg_wall_pitch`` theta_bar_i, and ``from_pitch`` the plane being left in a transition;
+        ``heading_rate`` d psi/dt from the gyro (attitude.heading_rate), or None without one."""
         dt = 0.0
         if self.last_t is not None and t > self.last_t and not self.frozen:
             dt = t - self.last_t
@@ -99,8 +104,12 @@ class GaitPlanner:
         g = self.params.gait
         net = self.network
         walls = np.asarray(leg_wall_pitch, dtype=float)
+        before = self.desired_heading
         desired = self._slewed_desired_heading(desired_heading, dt)
-        error = self._filtered_heading_error(float(wrap_to_pi(heading - desired)), dt)
+        rate = None
+        if heading_rate is not None and g.heading_gyro:  # d(psi - psi_d)/dt: the gyro less the slew of psi_d
+            rate = heading_rate - (float(wrap_to_pi(desired - before)) / dt if before is not None and dt > 0.0 else 0.0)
+        error = self._filtered_heading_error(float(wrap_to_pi(heading - desired)), dt, rate)
         ts1 = support_angle_from_error(error, g.theta_s0, g.k_psi, g.theta_s_min, g.theta_s_max)
         if transition:
             ts_now = support_angles_on_planes(ts1, walls, from_pitch, self.params.legs.radius, self.params.hip_span, g.theta_s2_max)
@@ -147,14 +156,17 @@ class GaitPlanner:
             desired_heading=desired,
         )
 
-    def _filtered_heading_error(self, error: float, dt: float) -> float:
-        """First-order low-pass of the wrapped heading error, time constant gait.heading_filter."""
+    def _filtered_heading_error(self, error: float, dt: float, rate: float | None = None) -> float:
+        """First-order filter of the wrapped heading error, time constant gait.heading_filter: a
+        low-pass, or with ``rate`` (d error/dt, measured) a complementary filter that predicts
+        error + rate dt and corrects that toward the measured error by the same fraction."""
         tau = self.params.gait.heading_filter
         if self.heading_error is None or tau <= 0.0:
             self.heading_error = error
         elif dt > 0.0:
             alpha = 1.0 - math.exp(-dt / tau)
-            self.heading_error = float(wrap_to_pi(self.heading_error + alpha * float(wrap_to_pi(error - self.heading_error))))
+            predicted = self.heading_error if rate is None else float(wrap_to_pi(self.heading_error + rate * dt))
+            self.heading_error = float(wrap_to_pi(predicted + alpha * float(wrap_to_pi(error - predicted))))
         return self.heading_error
 
     def _slewed_desired_heading(self, command: float, dt: float) -> float:

@@ -145,3 +145,28 @@ def test_hip_reaction_compensation_requests_a_nose_down_pitch_moment(params) -> 
     comp = wrench_request(**kwargs, hip_reaction_gain=1.0)
     # only the stance legs 1, 4, 5 count; Z_p points right, so -6 N m is nose-down
     np.testing.assert_allclose(comp - base, [0, 0, 0, 0, 0, -6.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("pitch", [0.0, math.pi / 4, math.pi / 2])
+def test_yaw_moment_turns_the_heading_back_about_the_plane_normal(params, pitch: float) -> None:
+    """yaw_gain: -gain * heading error about the plane's outward normal, outside transitions only."""
+    from huhr_core.attitude import body_attitude
+
+    att = body_attitude(quaternion_from_attitude(Attitude(roll=0.0, pitch=pitch, yaw=0.0)), pitch)
+    walls = np.full(6, pitch)
+    normals = np.array([att.normal_in_body(pitch)] * 6)
+    kwargs = dict(
+        tau=np.full(6, 1.0), q=np.full(6, math.pi), stance=STANCE_A, theta=pitch, phi=0.0, leg_wall_pitch=walls,
+        l_r=params.legs.radius, mu=params.allocation.mu, margin=params.allocation.normal_force_margin,
+        min_normal_force=params.allocation.min_normal_force, k_phi=params.control.k_phi, buoyancy=params.buoyancy,
+        weight=params.weight, r_b=frames.vector_to_paper(params.hydro.center_of_buoyancy), up_body=att.up_body,
+        leg_normals=normals,
+    )
+    base = wrench_request(**kwargs, transition=False)
+    turned = wrench_request(**kwargs, transition=False, yaw_gain=2.0, heading_error=0.3)
+    np.testing.assert_allclose(turned - base, np.concatenate([np.zeros(3), -0.6 * normals[0]]), atol=1e-12)
+    np.testing.assert_allclose(normals[0], [0.0, 1.0, 0.0], atol=1e-12)  # flat on its plane: about Y_p (away from it)
+    # in REP-103 the moment is about base_link +z: negative for a positive error, so the heading turns back
+    assert frames.vector_to_ros((turned - base)[3:])[2] == pytest.approx(-0.6)
+    assert np.array_equal(wrench_request(**kwargs, transition=True, yaw_gain=2.0, heading_error=0.3),
+                          wrench_request(**kwargs, transition=True))  # (17) in a transition, as printed

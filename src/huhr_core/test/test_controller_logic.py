@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from huhr_core import frames
 from huhr_core.allocation import ThrustPlanner
@@ -212,3 +213,43 @@ def test_a_timing_change_at_runtime_takes_each_leg_at_its_next_switch(params) ->
     assert max(jumps_g) <= largest_step + 1e-9  # never more than a step of the gait itself
     assert np.all(guarded.leg_timing == UNIFORM)  # every leg has switched within a cycle
     assert jumps_n[0] > 1.5 * largest_step  # the unguarded switch jumps (0.55 rad): the test can fail
+
+
+@pytest.mark.parametrize("pitch", [0.0, 0.7, math.pi / 2])
+def test_heading_rate_is_the_derivative_of_the_plane_heading(pitch: float) -> None:
+    from huhr_core.attitude import heading_rate, plane_heading, rotation_matrix
+
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        q = quaternion_from_attitude(Attitude(roll=rng.uniform(-0.3, 0.3), pitch=pitch + rng.uniform(-0.3, 0.3),
+                                              yaw=rng.uniform(-3.0, 3.0)))
+        omega, h = rng.normal(0.0, 0.5, 3), 1e-6
+        m = rotation_matrix(q)
+        turned = Rotation.from_matrix(m) * Rotation.from_rotvec(omega * h)  # omega in the body frame
+        fd = math.remainder(plane_heading(turned.as_quat(), pitch) - plane_heading(q, pitch), 2 * math.pi) / h
+        assert heading_rate(m, omega, pitch) == pytest.approx(fd, abs=1e-5)
+
+
+def test_gyro_heading_filter_has_no_lag_and_the_same_noise(params) -> None:
+    """A steady turn at 0.2 rad/s: the low-pass of (19)'s error lags by rate x tau; the complementary
+    filter (gait.heading_gyro) does not, and rejects the 1 deg RMS noise as well."""
+    rate, tau, dt = 0.2, params.gait.heading_filter, 0.02
+    rng = np.random.default_rng(0)
+    noise = rng.normal(0.0, np.radians(1.0), 600)
+    gyro, plain = GaitPlanner(params), GaitPlanner(dataclasses.replace(params, gait=dataclasses.replace(params.gait, heading_gyro=0)))
+    lag = {"gyro": [], "plain": [], "none": []}
+    nogyro = GaitPlanner(params)
+    for k in range(600):
+        true = -1.0 + rate * dt * k
+        heading = true + noise[k]
+        args = (dt * k, 0.0, heading, 0.0, False, np.zeros(6), 0.0)
+        gyro.update(*args, rate + rng.normal(0.0, 0.002))
+        plain.update(*args, rate)  # heading_gyro = 0: the rate is not used
+        nogyro.update(*args)  # no gyro at all
+        for name, p in (("gyro", gyro), ("plain", plain), ("none", nogyro)):
+            lag[name].append(true - p.heading_error)
+    assert lag["plain"] == lag["none"]  # heading_gyro = 0 and a missing gyro: the same low-pass, bit for bit
+    plain_lag, gyro_lag = np.mean(lag["plain"][200:]), np.mean(lag["gyro"][200:])
+    assert plain_lag == pytest.approx(rate * tau, rel=0.1)  # 0.1 rad behind
+    assert abs(gyro_lag) < 0.05 * plain_lag, gyro_lag
+    assert np.std(lag["gyro"][200:]) < 1.5 * np.std(lag["plain"][200:])  # no more noise

@@ -54,7 +54,7 @@ def _finite(values: Any, n: int, what: str) -> tuple[np.ndarray | None, str]:
     finite = np.isfinite(a)
     if not finite.all():
         bad = int(np.flatnonzero(~finite)[0])
-        return None, f"{what}[{bad}] = {a[bad]!r} is not finite"
+        return None, f"{what}[{bad}] = {float(a[bad])!r} is not finite"
     return a, ""
 
 
@@ -70,6 +70,21 @@ def imu_orientation(msg: Any) -> tuple[np.ndarray | None, str]:
     if not 0.5 < n < 1.5:
         return None, f"imu.orientation: norm {n:g} is not a unit quaternion"
     return q, ""
+
+
+def imu_motion(msg: Any) -> tuple[tuple[np.ndarray, np.ndarray | None] | None, str]:
+    """The quaternion of ``imu_orientation`` and the gyro's angular_velocity (rad/s, base_link);
+    the gyro is None when angular_velocity_covariance[0] = -1 (REP-145: not provided)."""
+    q, reason = imu_orientation(msg)
+    if q is None:
+        return None, reason
+    if msg.angular_velocity_covariance[0] == -1.0:
+        return (q, None), ""
+    w = msg.angular_velocity
+    omega, reason = _finite([w.x, w.y, w.z], 3, "imu.angular_velocity")
+    if omega is None:
+        return None, reason
+    return (q, omega), ""
 
 
 ABSURD_VELOCITY_FACTOR = 5.0
@@ -153,6 +168,16 @@ def hip_targets(msg: Any) -> tuple[tuple[np.ndarray, np.ndarray] | None, str]:
     if dqd is None:
         return None, reason
     return (qd, dqd), ""
+
+
+def stance_and_heading_error(msg: Any) -> tuple[tuple[np.ndarray, float] | None, str]:
+    """``stance`` and the filtered heading error of (19) of a huhr_msgs/CpgState (for the yaw moment)."""
+    a, reason = stance(msg)
+    if a is None:
+        return None, reason
+    if not math.isfinite(msg.heading_error):
+        return None, f"cpg_state.heading_error = {msg.heading_error!r} is not finite"
+    return (a, float(msg.heading_error)), ""
 
 
 def stance(msg: Any) -> tuple[np.ndarray | None, str]:

@@ -35,7 +35,7 @@ def unique_namespace(tag: str) -> str:
 
 # --- message builders (the inputs a driver or an upstream node would send) ---
 
-def imu_msg(q_xyzw: Any, stamp_ns: int) -> Any:
+def imu_msg(q_xyzw: Any, stamp_ns: int, angular_velocity: Any = (0.0, 0.0, 0.0)) -> Any:
     from sensor_msgs.msg import Imu
 
     from huhr_ros.msgs import time_from_ns
@@ -44,6 +44,7 @@ def imu_msg(q_xyzw: Any, stamp_ns: int) -> Any:
     msg.header.stamp = time_from_ns(stamp_ns)
     msg.header.frame_id = "base_link"
     msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = (float(v) for v in q_xyzw)
+    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = (float(v) for v in angular_velocity)
     return msg
 
 

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 8000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 4684
+  message_count: 4708
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -80,7 +80,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 192
+    message_count: 210
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -301,7 +301,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 72
+    message_count: 79
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -368,7 +368,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 9
+    message_count: 8
   - topic_metadata:
       name: /huhr/cpg_state
       type: huhr_msgs/msg/CpgState
@@ -414,8 +414,8 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 401
   - topic_metadata:
-      name: /huhr/thrust
-      type: huhr_msgs/msg/ThrusterCommand
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -436,8 +436,8 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 401
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
+      name: /huhr/thrust
+      type: huhr_msgs/msg/ThrusterCommand
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -467,6 +467,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 8000000000
-    message_count: 4684
+    message_count: 4708
   custom_data: {}
   ros_distro: jazzy

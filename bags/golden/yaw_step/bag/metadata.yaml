@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 14000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 7977
+  message_count: 8289
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -80,29 +80,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 253
-  - topic_metadata:
-      name: /huhr/desired_yaw
-      type: std_msgs/msg/Float64
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 1
+    message_count: 332
   - topic_metadata:
       name: /huhr/hip_efforts
       type: huhr_msgs/msg/HipEfforts
@@ -285,23 +263,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 4
+    message_count: 234
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -352,26 +315,33 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 11
+  - topic_metadata:
+      name: /huhr/desired_yaw
+      type: std_msgs/msg/Float64
+      serialization_format: cdr
+      offered_qos_profiles:
       - history: unknown
         depth: 0
         reliability: reliable
-        durability: transient_local
+        durability: volatile
         deadline:
           sec: 9223372036
           nsec: 854775807
         lifespan:
-          sec: 10
-          nsec: 0
+          sec: 9223372036
+          nsec: 854775807
         liveliness: automatic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 8
+    message_count: 1
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
+      name: /huhr/cpg_state
+      type: huhr_msgs/msg/CpgState
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -392,8 +362,8 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 701
   - topic_metadata:
-      name: /huhr/cpg_state
-      type: huhr_msgs/msg/CpgState
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -467,6 +437,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 14000000000
-    message_count: 7977
+    message_count: 8289
   custom_data: {}
   ros_distro: jazzy
