@@ -116,7 +116,11 @@ def test_cpg_freezes_on_a_silent_imu_and_resumes_without_a_jump(graph: Graph, tm
         proc.stop()
 
 
-def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: Graph, tmp_path) -> None:
+@pytest.mark.parametrize("clock_first", [True, False], ids=["clock_first", "inputs_first"])
+def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: Graph, tmp_path, clock_first: bool) -> None:
+    """Also: the same outputs whether a step's /clock tick or its inputs come first. The steps that
+    waited for hip_efforts before it was judged silent get no output either way (they got late safe
+    outputs or none, by that order, and a recorded fault run did not replay)."""
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Imu, JointState
 
@@ -144,7 +148,8 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
             t_ns = k * PERIOD_NS
             t = t_ns / 1e9
             out = planner.update(t, 0.0, 0.2, 0.0, False, np.zeros(6), 0.0)
-            clock.publish(_clock(t_ns))
+            if clock_first:
+                clock.publish(_clock(t_ns))
             pubs["imu"].publish(imu_msg(_q(t), t_ns))
             pubs["joint_states"].publish(joint_state_msg(np.mod(out.position, 2 * np.pi), out.velocity, t_ns))
             pubs["gait_mode"].publish(stamped(fill_gait_mode(GaitMode(), switcher.update(t, 0.0, None)), t_ns))
@@ -154,6 +159,9 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
                 efforts = HipEfforts()
                 efforts.effort = 2.0 * np.sin(np.arange(6) + 3 * t)  # stance torques: the pressing changes every step
                 pubs["hip_efforts"].publish(stamped(efforts, t_ns))
+            if not clock_first:
+                graph.spin_for(0.02)  # the inputs are in before the tick
+                clock.publish(_clock(t_ns))
             if silent and k <= SILENT_FROM + timeout_steps:
                 graph.spin_for(0.15)
                 continue
@@ -173,6 +181,7 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
         assert any(not np.array_equal(a, last_normal) for a in after)  # allocating again
         assert all(np.all(np.abs(a) <= params.thrusters.limit) and np.all(np.isfinite(a)) for a in thrust.values())
         assert errors > 0 and diag.latest.get("silent_inputs") == ""
+        assert graph.spin_until(lambda: diag.count("steps_given_up") == timeout_steps, 3.0), diag.latest
     finally:
         proc.stop()
 

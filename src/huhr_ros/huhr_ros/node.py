@@ -85,6 +85,8 @@ class ControllerNode(Node, metaclass=ABCMeta):
         self.watchdog: Watchdog | None = None
         self._last_out_ns = -1
         """Wall seconds spent in the publishers' ``publish`` during the current step (TimedPublisher)."""
+        self._given_up = 0
+        """Steps given up because an input they waited for went silent after them (``_compute``)."""
 
     @property
     def params(self) -> Params:
@@ -180,11 +182,11 @@ class ControllerNode(Node, metaclass=ABCMeta):
             self._last_out_ns = -1  # sim time went back
         for join in self._joins:
             self._compute(join.expire_older_than(t - wd.timeout_ns))
+        self._poll_joins()  # first the pending steps this tick resolves (given up, _compute), as when t's inputs come first
         silent = wd.faults_at(t)
         if silent and self.safe_on_tick and t > self._last_out_ns:
             self._note_safety(t, silent)
             self._publish_step(t, lambda: self.safe_step(t, None))
-        self._poll_joins()
 
     def _note_safety(self, t: int, silent: tuple[str, ...]) -> None:
         if not silent and not self.watchdog.silent and not self.diag.error:
@@ -279,6 +281,14 @@ class ControllerNode(Node, metaclass=ABCMeta):
             silent = self.watchdog.faults_at(t) if self.watchdog is not None else ()
             if self.watchdog is not None and not silent:  # a required input the join gave up on: safe too
                 silent = tuple(n for n in self.watchdog.required if joined.values.get(n, 0) is None)
+                wd = self.watchdog
+                if silent and wd.latest_ns is not None and all(n in wd.silent_at(wd.latest_ns) for n in silent):
+                    # Not silent at t, only as of a newer stamp or tick: a step that waited for an input
+                    # which then went silent gets no output. (Given a late safe output instead, it got
+                    # one or none depending on whether that tick or the newer step's inputs came first.)
+                    self._given_up += 1
+                    self.diag.extra["steps_given_up"] = self._given_up
+                    continue
             if self.watchdog is not None:
                 self._note_safety(t, silent)
             if silent:
