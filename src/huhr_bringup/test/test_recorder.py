@@ -53,6 +53,20 @@ def start_recorder(*params: str) -> subprocess.Popen:
     return subprocess.Popen(args, env=env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
+def recorder_diagnostics(node) -> dict[str, int]:
+    """The recorder's latest /diagnostics values (per-topic counts, flushed_messages, held_messages),
+    kept up to date by a subscription on ``node``."""
+    values: dict[str, int] = {}
+
+    def on_diag(msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == "/huhr/recorder":
+                values.update({kv.key: int(kv.value) for kv in status.values})
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+    return values
+
+
 def spin_until(executor, cond, timeout: float, what: str, proc: subprocess.Popen) -> None:
     deadline = time.monotonic() + timeout
     while not cond():
@@ -82,14 +96,7 @@ def record(tmp_path: Path, discovery: bool, compression: str) -> tuple[Path, str
     try:
         pub_f = node.create_publisher(Float64, FLOAT_TOPIC, QOS)
         pub_h = node.create_publisher(HipEfforts, HIP_TOPIC, QOS)
-        counts: dict[str, int] = {}
-
-        def on_diag(msg: DiagnosticArray) -> None:
-            for status in msg.status:
-                if status.name == "/huhr/recorder":
-                    counts.update({kv.key: int(kv.value) for kv in status.values})
-
-        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+        counts = recorder_diagnostics(node)
         proc = start_recorder(*params)
         spin_until(
             executor, lambda: pub_f.get_subscription_count() and pub_h.get_subscription_count(), 20.0,
@@ -214,14 +221,7 @@ def test_with_sim_time_messages_before_the_first_clock_get_its_time_not_zero(tmp
     try:
         pub = node.create_publisher(HipEfforts, HIP_TOPIC, QOS)
         clock = node.create_publisher(Clock, "/clock", QOS)
-        diag: dict[str, int] = {}
-
-        def on_diag(msg: DiagnosticArray) -> None:
-            for status in msg.status:
-                if status.name == "/huhr/recorder":
-                    diag.update({kv.key: int(kv.value) for kv in status.values})
-
-        node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+        diag = recorder_diagnostics(node)
 
         def send(i: int) -> None:
             msg = HipEfforts()
