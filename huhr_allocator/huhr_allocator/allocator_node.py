@@ -39,7 +39,7 @@ import numpy as np
 from sensor_msgs.msg import Imu, JointState
 
 from huhr_core.allocation import ThrustPlanner
-from huhr_core.attitude import body_attitude
+from huhr_core.attitude import attitude_from_matrix, body_attitude
 from huhr_core.mode import TRANSITION
 from huhr_core.params import Params
 from huhr_core.scenario import load_scenario
@@ -63,6 +63,7 @@ class AllocatorNode(ControllerNode):
         self.pitches = self.scenario.pitches
         self.planner = ThrustPlanner(self.params)
         self.pub = self.advertise(ThrusterCommand, "thrust", qos.CONTROL)
+        self._msg = ThrusterCommand()  # filled and published each step (publish serialises it at once)
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
         self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
@@ -97,14 +98,13 @@ class AllocatorNode(ControllerNode):
         quat, (q, _dq), mode, (stance, heading_error), tau = v["imu"], v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
         level = body_attitude(quat, 0.0)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
-        att = level if ref == 0.0 else body_attitude(quat, ref)
+        att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
         result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error)
         limit = self.params.thrusters.limit
         if not (msgs.all_finite(result.thrust, result.requested, result.unallocated) and np.all(np.abs(result.thrust) <= limit)):
             self.diag.nonfinite(f"thrust {result.thrust}")
             return False
-        msg = msgs.fill_thruster_command(ThrusterCommand(), result)
-        msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
+        msg = msgs.set_stamp(msgs.fill_thruster_command(self._msg, result), joined.stamp_ns)
         self.pub.publish(msg)
         self._last = msg
         return True

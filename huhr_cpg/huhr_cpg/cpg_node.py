@@ -61,7 +61,7 @@ from std_msgs.msg import Float64
 
 from huhr_core import resume
 from huhr_core.angles import wrap_to_pi
-from huhr_core.attitude import body_attitude, heading_rate
+from huhr_core.attitude import attitude_from_matrix, body_attitude, heading_rate
 from huhr_core.mode import TRANSITION
 from huhr_core.params import Params
 from huhr_core.planner import GaitPlanner
@@ -87,7 +87,7 @@ class CpgNode(ControllerNode):
         self.pitches = self.scenario.pitches
         self.desired_yaw = self._wrap(self.scenario.desired_yaw)
         self.planner = GaitPlanner(self.params)
-        self._held: object | None = None  # the last CpgOutput published, velocity zeroed (the safe output)
+        self._held: object | None = None  # the last CpgOutput published: the safe output, with its velocity zeroed
         resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume) to start the network from",
                                              allow_empty=True)
         self._resume_pending = bool(resume_file)
@@ -107,6 +107,7 @@ class CpgNode(ControllerNode):
                                    f"desired yaw {self.desired_yaw:g} rad")
         self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
         self.pub_targets = self.advertise(HipTargets, "hip_targets", qos.CONTROL)
+        self._state_msg, self._targets_msg = CpgState(), HipTargets()  # filled and published each step
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_motion), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(Float64, "desired_yaw", self._on_desired_yaw, qos.OPERATOR)
@@ -171,7 +172,7 @@ class CpgNode(ControllerNode):
         if self._held is None:
             return False
         self.planner.last_t = msgs.seconds(t_ns)
-        self._publish(t_ns, self._held)
+        self._publish(t_ns, replace(self._held, velocity=np.zeros_like(self._held.velocity)))
         return True
 
     def _step(self, joined: Joined) -> bool:
@@ -182,7 +183,7 @@ class CpgNode(ControllerNode):
         (q, omega), mode = joined.values["imu"], joined.values["gait_mode"]
         level = body_attitude(q, 0.0)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
-        att = level if ref == 0.0 else body_attitude(q, ref)
+        att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
         rate = None if omega is None else heading_rate(att.matrix, omega, ref)  # no gyro: the low-pass alone
         out = self.planner.update(t, att.pitch, att.heading, self.desired_yaw, mode.mode == TRANSITION, mode.leg_wall_pitch,
                                   mode.from_pitch, rate)
@@ -191,15 +192,12 @@ class CpgNode(ControllerNode):
             self.diag.nonfinite(f"cpg_state/hip_targets at t = {t:.9g} s")
             return False
         self._publish(joined.stamp_ns, out)
-        self._held = replace(out, velocity=np.zeros_like(out.velocity))
+        self._held = out  # zeroed only when the safe output needs it (rare; a copy costs 20 us a step)
         return True
 
     def _publish(self, t_ns: int, out) -> None:
-        stamp = msgs.time_from_ns(t_ns)
-        state = msgs.fill_cpg_state(CpgState(), out)
-        state.header.stamp = stamp
-        targets = msgs.fill_hip_targets(HipTargets(), out)
-        targets.header.stamp = stamp
+        state = msgs.set_stamp(msgs.fill_cpg_state(self._state_msg, out), t_ns)
+        targets = msgs.set_stamp(msgs.fill_hip_targets(self._targets_msg, out), t_ns)
         self.pub_targets.publish(targets)  # first: the PD, then the allocator, wait on it
         self.pub_state.publish(state)
 

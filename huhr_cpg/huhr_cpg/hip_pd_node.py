@@ -44,6 +44,7 @@ class HipPdNode(ControllerNode):
     def start(self) -> None:
         self.setup_common(["joint_states", "hip_targets"])
         self.pub = self.advertise(HipEfforts, "hip_efforts", qos.CONTROL)
+        self._msg = HipEfforts()  # filled and published each step (publish serialises it at once)
         self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(HipTargets, "hip_targets", self.input("hip_targets", msgs.hip_targets), qos.CONTROL)
         self.join = self.make_join("joint_states", ["hip_targets"])
@@ -75,9 +76,8 @@ class HipPdNode(ControllerNode):
         if not (msgs.all_finite(tau) and np.all(np.abs(tau) <= m.effort_limit)):
             self.diag.nonfinite(f"hip_efforts {tau}")
             return False
-        msg = HipEfforts()
-        msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
-        msg.effort = np.asarray(tau, dtype=np.float64)
+        msg = msgs.set_stamp(self._msg, joined.stamp_ns)
+        msg.effort = tau
         self.pub.publish(msg)
         return True
 

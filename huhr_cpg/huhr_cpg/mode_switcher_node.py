@@ -66,6 +66,7 @@ class ModeSwitcherNode(ControllerNode):
                 raise ResumeError(resume_file, "mode", str(exc)) from None
             self.get_logger().info(f"resumed from {resume_file}: mode {mode} on plane {wall_index}")
         self.pub = self.advertise(GaitMode, "gait_mode", qos.CONTROL)
+        self._msg = GaitMode()  # filled and published each step (publish serialises it at once)
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
         others, optional = [], {}
         if self.use_range:
@@ -98,8 +99,7 @@ class ModeSwitcherNode(ControllerNode):
         if not msgs.all_finite(out.wall_pitch, out.leg_wall_pitch):
             self.diag.nonfinite("gait_mode")
             return False
-        msg = msgs.fill_gait_mode(GaitMode(), out)
-        msg.header.stamp = msgs.time_from_ns(joined.stamp_ns)
+        msg = msgs.set_stamp(msgs.fill_gait_mode(self._msg, out), joined.stamp_ns)
         self.pub.publish(msg)
         self._last = msg
         return True

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from huhr_core.allocation import ThrustPlanner
-from huhr_core.attitude import body_attitude, heading_rate
+from huhr_core.attitude import attitude_from_matrix, body_attitude, heading_rate
 from huhr_core.mode import TRANSITION, ModeSwitcher
 from huhr_core.params import Params
 from huhr_core.pd import pd_torque
@@ -67,12 +67,14 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         t = k * period_ns / 1e9  # exact stamps, as the bridge counts them (not the summed sim.time)
         imu, joints = sim.imu(), sim.joints()
         rng = sim.wall_distance().range if use_range else None
-        pitch_now = body_attitude(imu.orientation_xyzw, 0.0).pitch
+        level = body_attitude(imu.orientation_xyzw, 0.0)
+        pitch_now = level.pitch
         mode = switcher.update(t, pitch_now, rng)
         transition = mode.mode == TRANSITION
-        att = body_attitude(imu.orientation_xyzw, mode.reference_pitch(pitch_now))
+        ref = mode.reference_pitch(pitch_now)
+        att = attitude_from_matrix(level.matrix, ref)
         desired = scenario.desired_yaw_at(t)
-        rate = heading_rate(att.matrix, imu.angular_velocity, mode.reference_pitch(pitch_now))
+        rate = heading_rate(att.matrix, imu.angular_velocity, ref)
         cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch, rate)
         tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
         alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error)

@@ -25,6 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
+from huhr_core.frames import vector_to_paper
+
 
 @dataclass(frozen=True)
 class Attitude:
@@ -59,13 +61,17 @@ def _heading_of(forward: np.ndarray, plane_pitch: float) -> float:
 def heading_rate(matrix: np.ndarray, omega_body: ArrayLike, plane_pitch: float) -> float:
     """d psi / dt of ``plane_heading`` for a body turning at ``omega_body`` (rad/s, base_link, as an
     IMU's angular_velocity), with ``matrix`` the world-from-body rotation: the exact derivative of
-    atan2(f . l, f . u) for df/dt = omega x f; omega . n when the forward axis f lies in the plane."""
-    f = np.asarray(matrix, dtype=float)[:, 0]
-    w = np.asarray(matrix, dtype=float) @ np.asarray(omega_body, dtype=float)
+    atan2(f . l, f . u) for df/dt = omega x f; omega . n when the forward axis f lies in the plane.
+
+    The cross product is written out over floats (the same operations as ``np.cross``, bit for
+    bit, at a tenth of its cost: issue 7)."""
+    m = np.asarray(matrix, dtype=float)
+    wx, wy, wz = (m @ np.asarray(omega_body, dtype=float)).tolist()
+    fx, fy, fz = m[:, 0].tolist()
     c, s = math.cos(plane_pitch), math.sin(plane_pitch)
-    fu, fl = float(f[0]) * c + float(f[2]) * s, float(f[1])
-    df = np.cross(w, f)
-    dfu, dfl = float(df[0]) * c + float(df[2]) * s, float(df[1])
+    fu, fl = fx * c + fz * s, fy
+    dfx, dfy, dfz = wy * fz - wz * fy, wz * fx - wx * fz, wx * fy - wy * fx  # df = omega x f
+    dfu, dfl = dfx * c + dfz * s, dfy
     den = fu * fu + fl * fl
     return (dfl * fu - dfu * fl) / den if den > 1e-12 else 0.0
 
@@ -77,7 +83,7 @@ def rotation_matrix(q_xyzw: ArrayLike) -> np.ndarray:
     (test_attitude pins it); written out because one scipy ``Rotation`` costs about 30 us to
     build, a sixth of a controller tick's budget (issue 7). Euler angles still come from scipy.
     """
-    x, y, z, w = (float(c) for c in np.asarray(q_xyzw, dtype=float).reshape(4))
+    x, y, z, w = np.asarray(q_xyzw, dtype=float).reshape(4).tolist()
     norm = math.sqrt(x * x + y * y + z * z + w * w)
     if not (norm > 0.0 and math.isfinite(norm)):
         raise ValueError(f"quaternion must be finite and non-zero, got {(x, y, z, w)!r}")
@@ -113,19 +119,21 @@ class BodyAttitude:
 
     def normal_in_body(self, plane_pitch: float) -> np.ndarray:
         """Outward normal of a plane in the paper body frame (column 2 of (5), from the full orientation)."""
-        from huhr_core.frames import vector_to_paper
-
         return vector_to_paper(self.matrix.T @ plane_normal(plane_pitch))
 
 
 def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float) -> BodyAttitude:
     """BodyAttitude of a base_link-in-ENU quaternion, relative to the plane of the given pitch."""
-    from huhr_core.frames import vector_to_paper
+    return attitude_from_matrix(rotation_matrix(q_xyzw), reference_plane_pitch)
 
-    m = rotation_matrix(q_xyzw)  # columns: body x, y, z in world
-    pitch = math.asin(min(1.0, max(-1.0, float(m[2, 0]))))  # x_b . up
-    # y_b . n with n = (-sin, 0, cos) of the reference plane
-    lean = -float(m[0, 1]) * math.sin(reference_plane_pitch) + float(m[2, 1]) * math.cos(reference_plane_pitch)
-    roll = math.asin(min(1.0, max(-1.0, lean)))
-    heading = _heading_of(m[:, 0], reference_plane_pitch)
+
+def attitude_from_matrix(m: np.ndarray, reference_plane_pitch: float) -> BodyAttitude:
+    """BodyAttitude of a world-from-body rotation matrix (``rotation_matrix``), relative to the
+    plane of the given pitch: a node that needs the attitude in two planes (the level pitch, then
+    the plane it stands on) builds the matrix once."""
+    (m00, m01, _), (m10, _, _), (m20, m21, _) = m.tolist()  # columns: body x, y, z in world
+    c, s = math.cos(reference_plane_pitch), math.sin(reference_plane_pitch)
+    pitch = math.asin(min(1.0, max(-1.0, m20)))  # x_b . up
+    roll = math.asin(min(1.0, max(-1.0, -m01 * s + m21 * c)))  # y_b . n with n = (-sin, 0, cos) of the reference plane
+    heading = math.atan2(m10, m00 * c + m20 * s)  # _heading_of(x_b)
     return BodyAttitude(pitch, roll, heading, vector_to_paper(m[2, :].copy()), m)  # m[2] = up in base_link

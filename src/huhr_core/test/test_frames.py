@@ -13,7 +13,9 @@ from huhr_core.angles import wrap_to_pi
 from huhr_core.attitude import (
     Attitude,
     attitude_from_quaternion,
+    attitude_from_matrix,
     body_attitude,
+    heading_rate,
     plane_heading,
     plane_normal,
     quaternion_from_attitude,
@@ -80,3 +82,22 @@ def test_rotation_matrix_equals_scipy_and_body_attitude_matches_its_definitions(
             np.testing.assert_allclose(att.normal_in_body(wall), vector_to_paper(rot.inv().apply(plane_normal(wall))), atol=1e-15)
     with pytest.raises(ValueError, match="quaternion"):
         rotation_matrix([0.0, 0.0, 0.0, 0.0])
+
+
+def test_attitude_from_the_matrix_and_the_written_out_heading_rate_are_the_numpy_forms_bit_for_bit() -> None:
+    """The nodes build the matrix once and take the attitude in a second plane from it, and
+    heading_rate writes its cross product out over floats (issue 7): both give the very numbers of
+    the forms they replace, so the golden bags replay unchanged."""
+    rng = np.random.default_rng(11)
+    for q in rng.normal(size=(300, 4)) * rng.uniform(0.6, 1.4, size=(300, 1)):
+        level = body_attitude(q, 0.0)
+        omega = rng.normal(size=3)
+        for wall in (0.0, np.pi / 4, np.pi / 2, float(rng.uniform(-1.6, 1.6))):
+            a, b = body_attitude(q, wall), attitude_from_matrix(level.matrix, wall)
+            assert (a.pitch, a.roll, a.heading) == (b.pitch, b.roll, b.heading)
+            assert np.array_equal(a.up_body, b.up_body) and np.array_equal(a.matrix, b.matrix)
+            f = a.matrix[:, 0]
+            df = np.cross(a.matrix @ omega, f)
+            c, s = math.cos(wall), math.sin(wall)
+            fu, fl, dfu, dfl = f[0] * c + f[2] * s, f[1], df[0] * c + df[2] * s, df[1]
+            assert heading_rate(a.matrix, omega, wall) == (dfl * fu - dfu * fl) / (fu * fu + fl * fl)

@@ -37,6 +37,13 @@ def time_from_ns(ns: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
+def set_stamp(msg: Any, ns: int) -> Any:
+    """``msg.header.stamp`` set to integer nanoseconds in place (no new Time); returns msg."""
+    stamp = msg.header.stamp
+    stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+    return msg
+
+
 def seconds(ns: int) -> float:
     """The stamp in seconds as huhr_core takes it: ns / 1e9 (one rounding, the same in every node)."""
     return ns / NS_PER_S
@@ -195,7 +202,16 @@ def stance(msg: Any) -> tuple[np.ndarray | None, str]:
 
 def all_finite(*arrays: Any) -> bool:
     """True when every value of every array (or scalar) is finite."""
-    return bool(np.isfinite(np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in arrays])).all())
+    parts = []
+    for a in arrays:
+        if type(a) is np.ndarray:
+            parts.append(a.reshape(-1))
+        elif type(a) is float:
+            if not math.isfinite(a):
+                return False
+        else:
+            parts.append(np.asarray(a, dtype=float).reshape(-1))
+    return bool(np.isfinite(np.concatenate(parts)).all()) if parts else True
 
 
 def fill_gait_mode(msg: Any, out: ModeOutput) -> Any:
@@ -212,8 +228,8 @@ def fill_cpg_state(msg: Any, out: Any) -> Any:
     msg.u = np.asarray(out.u, dtype=np.float64)
     msg.v = np.asarray(out.v, dtype=np.float64)
     msg.phase = np.asarray(out.phase, dtype=np.float64)
-    msg.stance = [bool(s) for s in out.stance]
-    msg.cycle = np.clip(np.asarray(out.cycle), 0, 2**32 - 1).astype(np.uint32)
+    msg.stance = np.asarray(out.stance, dtype=bool).tolist()
+    msg.cycle = np.minimum(np.maximum(np.asarray(out.cycle), 0), 2**32 - 1)  # uint32 in the message
     msg.heading_error = float(out.heading_error)
     msg.desired_heading = float(out.desired_heading)
     return msg
@@ -225,15 +241,13 @@ def fill_hip_targets(msg: Any, out: Any) -> Any:
     return msg
 
 
-def _fill_wrench(w: Any, paper: np.ndarray) -> None:
-    w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z = wrench_to_ros(paper).tolist()
-
-
 def fill_thruster_command(msg: Any, result: Any) -> Any:
     """ThrusterCommand from an AllocationResult; the wrenches go from the paper frame to base_link."""
     msg.header.frame_id = BASE_FRAME
     msg.thrust = np.asarray(result.thrust, dtype=np.float64)
-    msg.saturated = [bool(s) for s in result.saturated]
-    _fill_wrench(msg.requested, np.asarray(result.requested, dtype=float))
-    _fill_wrench(msg.unallocated, np.asarray(result.unallocated, dtype=float))
+    msg.saturated = np.asarray(result.saturated, dtype=bool).tolist()
+    both = wrench_to_ros(np.column_stack([result.requested, result.unallocated]).astype(float, copy=False))  # (6, 2)
+    for w, (fx, fy, fz, mx, my, mz) in zip((msg.requested, msg.unallocated), both.T.tolist()):
+        f, m = w.force, w.torque
+        f.x, f.y, f.z, m.x, m.y, m.z = fx, fy, fz, mx, my, mz
     return msg

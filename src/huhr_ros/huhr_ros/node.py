@@ -39,7 +39,7 @@ from huhr_core.errors import HuhrError
 from huhr_core.params import Params
 from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
-from huhr_ros.msgs import stamp_ns, time_from_ns
+from huhr_ros.msgs import set_stamp, stamp_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
 from huhr_ros.sync import Joined, StampJoin
 from huhr_ros.watchdog import Watchdog
@@ -165,7 +165,7 @@ class ControllerNode(Node, metaclass=ABCMeta):
         before the first)."""
         if last is None:
             return False
-        last.header.stamp = time_from_ns(t_ns)
+        set_stamp(last, t_ns)
         pub.publish(last)
         return True
 

@@ -44,3 +44,41 @@ def test_cpg_state_gives_stance_and_a_finite_heading_error() -> None:
     m.heading_error = math.inf
     value, reason = msgs.stance_and_heading_error(m)
     assert value is None and "cpg_state.heading_error = inf is not finite" in reason
+
+
+def test_all_finite_takes_arrays_lists_and_floats_and_finds_any_non_finite_value() -> None:
+    good = (np.zeros(6), np.ones((2, 3)), [1.0, 2.0], 0.5)
+    assert msgs.all_finite(*good) and msgs.all_finite(0.5) and msgs.all_finite()
+    for bad in (math.nan, math.inf, -math.inf):
+        assert not msgs.all_finite(*good, bad)
+        assert not msgs.all_finite(np.array([0.0, bad]), 0.5)
+        assert not msgs.all_finite([1.0, bad])
+        assert not msgs.all_finite(np.full((2, 2), bad))
+
+
+def test_a_reused_output_message_carries_only_the_new_step() -> None:
+    """The nodes fill one message per publisher each step (issue 7: a CpgState costs 18 us to
+    build): every field and the stamp must come from the new step, none from the one before."""
+    from types import SimpleNamespace
+
+    from huhr_msgs.msg import ThrusterCommand
+
+    def result(x: float) -> SimpleNamespace:
+        return SimpleNamespace(thrust=np.full(8, x), saturated=np.array([x > 1] * 8), requested=np.arange(6) * x,
+                               unallocated=np.arange(6) - x)
+
+    msg = ThrusterCommand()
+    msgs.set_stamp(msgs.fill_thruster_command(msg, result(2.0)), 1_500_000_000)
+    msgs.set_stamp(msgs.fill_thruster_command(msg, result(0.5)), 3_000_000_001)
+    fresh = msgs.fill_thruster_command(ThrusterCommand(), result(0.5))
+    fresh.header.stamp = msgs.time_from_ns(3_000_000_001)
+    assert msg == fresh and (msg.header.stamp.sec, msg.header.stamp.nanosec) == (3, 1)
+    # paper [0, 0.5, 1 | 1.5, 2, 2.5] -> base_link (X, -Z, Y) for force and torque alike
+    assert (msg.requested.force.y, msg.requested.force.z, msg.requested.torque.y, msg.requested.torque.z) == (-1.0, 0.5, -2.5, 2.0)
+
+    state = CpgState()
+    for cycle in ([5, 0, 7, 1, 2, 3], [-1, 2**33, 4, 4, 4, 4]):
+        out = SimpleNamespace(u=np.ones(6), v=np.zeros(6), phase=np.zeros(6), stance=np.array([True, False] * 3),
+                              cycle=np.array(cycle, dtype=np.int64), heading_error=0.1, desired_heading=0.2)
+        msgs.fill_cpg_state(state, out)
+    assert state.cycle.tolist() == [0, 2**32 - 1, 4, 4, 4, 4] and state.stance == [True, False] * 3
