@@ -8,6 +8,9 @@
   <license>Apache-2.0</license>
 
   <exec_depend>huhr_core</exec_depend>
+  <exec_depend>huhr_ros</exec_depend>
+  <exec_depend>huhr_cpg</exec_depend>
+  <exec_depend>huhr_allocator</exec_depend>
   <exec_depend>huhr_sim_bridge</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -38,13 +38,13 @@ from __future__ import annotations
 
 import importlib
 import signal
-import struct
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
 from huhr_bringup.bag_writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, MIN_CHUNK_SIZE, BagWriter, Topic
+from huhr_ros.msgs import cdr_stamp_ns
 
 DEPTH = 1000
 SCAN_PERIOD_S = 0.5
@@ -121,15 +121,6 @@ def _named_types(desc) -> list[str]:
     if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE):
         return _named_types(rest[0])
     return []
-
-
-def header_stamp_ns(data: bytes) -> int | None:
-    """builtin_interfaces/Time of a leading std_msgs/Header, read straight from the CDR bytes."""
-    if len(data) < 12:
-        return None
-    fmt = "<iI" if data[1] & 1 else ">iI"
-    sec, nanosec = struct.unpack_from(fmt, data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def message_class(typename: str):
@@ -319,7 +310,7 @@ def make_node(argv: list[str]):
             self.write(topic, data, now if self.clock_ns is None else max(now, self.clock_ns))
 
         def write(self, topic: _Recorded, data: bytes, log_ns: int) -> None:
-            publish = header_stamp_ns(data) if topic.has_header else None
+            publish = cdr_stamp_ns(data) if topic.has_header else None
             self.bag.write(topic.entry, log_ns, data, publish if publish is not None else log_ns)
 
         def publish_diagnostics(self) -> None:

@@ -39,10 +39,10 @@ class _Router:
     """Topic -> the subscriptions of the in-process nodes; a FIFO of (topic, CDR bytes)."""
 
     def __init__(self, nodes: Mapping[str, Any]) -> None:
-        self.subs: dict[str, list[tuple[str, Callable[[Any], None], type]]] = {}
+        self.subs: dict[str, list[tuple[str, Callable[[Any], None], type | None]]] = {}
         for name, node in nodes.items():
-            for sub in node.subscriptions:
-                self.subs.setdefault(sub.topic_name, []).append((name, sub.callback, sub.msg_type))
+            for sub in node.subscriptions:  # a raw subscription (the watchdog's stamp-only ones) gets the bytes
+                self.subs.setdefault(sub.topic_name, []).append((name, sub.callback, None if sub.raw else sub.msg_type))
         self.queue: deque[tuple[str, bytes]] = deque()
         self.taps: dict[str, Callable[[bytes], None]] = {}
         self.failure: str | None = None
@@ -61,7 +61,7 @@ class _Router:
                 tap(data)
             decoded: dict[type, Any] = {}
             for name, callback, msg_type in self.subs.get(topic, ()):
-                msg = decoded.get(msg_type)
+                msg = data if msg_type is None else decoded.get(msg_type)
                 if msg is None:
                     msg = decoded[msg_type] = deserialize_message(data, msg_type)
                 try:
@@ -124,10 +124,9 @@ def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: d
     from rosgraph_msgs.msg import Clock
 
     from huhr_bringup.msgtools import message_class
-    from huhr_bringup.recorder import header_stamp_ns as cdr_stamp_ns
     from huhr_bringup.replay import _OUTPUT_TYPES, _operator_schedule, due_outputs, finish_timing, progress_line
     from huhr_bringup.run import NODES, controller_params
-    from huhr_ros.msgs import time_from_ns
+    from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
 
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))  # the nodes still join a DDS graph
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

@@ -8,6 +8,7 @@ into a message. Frames: messages are REP-103 (base_link, ENU world); huhr_core.f
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -42,6 +43,16 @@ def set_stamp(msg: Any, ns: int) -> Any:
     stamp = msg.header.stamp
     stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
     return msg
+
+
+def cdr_stamp_ns(data: bytes) -> int | None:
+    """Integer nanoseconds of the builtin_interfaces/Time that leads a serialised message (its
+    std_msgs/Header, or a rosgraph_msgs/Clock), read from the CDR bytes without deserialising the
+    message; None when the bytes are too short to hold one."""
+    if len(data) < 12:
+        return None
+    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)  # after the 4-byte encapsulation header
+    return sec * NS_PER_S + nanosec
 
 
 def seconds(ns: int) -> float:

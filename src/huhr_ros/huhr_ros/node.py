@@ -39,7 +39,7 @@ from huhr_core.errors import HuhrError
 from huhr_core.params import Params
 from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
-from huhr_ros.msgs import set_stamp, stamp_ns
+from huhr_ros.msgs import cdr_stamp_ns, set_stamp, stamp_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
 from huhr_ros.sync import Joined, StampJoin
 from huhr_ros.watchdog import Watchdog
@@ -143,12 +143,14 @@ class ControllerNode(Node, metaclass=ABCMeta):
         self.diag.extra.update({"safe_state": False, "silent_inputs": "", "safe_steps": 0, "watchdog_trips": 0})
 
     def watch_only(self, msg_type: type, topic: str, qos_profile: Any) -> Any:
-        """A subscription only for the watchdog: it notes the stamps of ``topic``."""
-        def seen(msg: Any) -> None:
-            t = stamp_ns(msg.header.stamp)
-            if self._plausible(t):
+        """A subscription only for the watchdog: it notes the stamps of ``topic``. It takes the
+        serialised bytes and reads only the header stamp from them (``cdr_stamp_ns``): a
+        deserialised JointState or ThrusterCommand costs 60-110 us of CPU more per message (issue 7)."""
+        def seen(data: bytes) -> None:
+            t = cdr_stamp_ns(data)
+            if t is not None and self._plausible(t):
                 self.watchdog.seen(topic, t)
-        sub = self.create_subscription(msg_type, topic, seen, qos_profile)
+        sub = self.create_subscription(msg_type, topic, seen, qos_profile, raw=True)
         assert self.diag is not None
         self.diag.watch(topic, sub)
         return sub

@@ -82,3 +82,17 @@ def test_a_reused_output_message_carries_only_the_new_step() -> None:
                               cycle=np.array(cycle, dtype=np.int64), heading_error=0.1, desired_heading=0.2)
         msgs.fill_cpg_state(state, out)
     assert state.cycle.tolist() == [0, 2**32 - 1, 4, 4, 4, 4] and state.stance == [True, False] * 3
+
+
+def test_the_stamp_read_from_the_cdr_bytes_is_the_deserialised_one() -> None:
+    """The watchdog's stamp-only subscriptions read the stamp from the serialised bytes."""
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    joints = JointState(name=["hip_1"], position=[0.5])
+    joints.header.stamp = msgs.time_from_ns(12_345_000_000_123)
+    assert msgs.cdr_stamp_ns(serialize_message(joints)) == 12_345_000_000_123
+    assert msgs.cdr_stamp_ns(serialize_message(Clock(clock=msgs.time_from_ns(7_000_000_001)))) == 7_000_000_001
+    big_endian = bytes([0, 0, 0, 0]) + (3).to_bytes(4, "big") + (5).to_bytes(4, "big")
+    assert msgs.cdr_stamp_ns(big_endian) == 3_000_000_005 and msgs.cdr_stamp_ns(b"\x00\x01\x00\x00") is None
