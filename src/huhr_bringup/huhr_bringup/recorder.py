@@ -350,8 +350,9 @@ def make_node(argv: list[str]):
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
+
+    from huhr_ros.executors import make_executor
 
     stop = []
 
@@ -372,7 +373,7 @@ def main(argv: list[str] | None = None) -> int:
         except ParameterError as exc:
             print(f"recorder: {exc}", file=sys.stderr)
             return 2
-        executor = SingleThreadedExecutor()
+        executor = make_executor()  # the events executor, as every other HUHR process (HUHR_EXECUTOR=single: rclpy's)
         executor.add_node(node)
         while not stop:
             executor.spin_once(timeout_sec=0.1)
