@@ -228,13 +228,13 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
         result.diffs = _diffs(run, received)
         return result
     from rclpy.duration import Duration
-    from rclpy.serialization import serialize_message
+    from rclpy.serialization import deserialize_message, serialize_message
     from rosgraph_msgs.msg import Clock
 
-    from huhr_bringup.msgtools import header_stamp_ns, message_class
+    from huhr_bringup.msgtools import message_class
     from huhr_bringup.run import INPUTS as NODE_INPUTS
     from huhr_bringup.run import NODES, START_TIMEOUT, RunError, connected, start_controllers
-    from huhr_ros.msgs import time_from_ns
+    from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
     from huhr_ros.processes import DiagnosticsWatch, Graph
 
     logs.mkdir(parents=True, exist_ok=True)
@@ -249,22 +249,22 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
     consumers = {t: sum(t in topics for topics in node_inputs.values()) for t in (*inputs, *OUTPUTS)}
     expected = {**{t: consumers[t] for t in inputs}, **{t: consumers[t] + (t in outputs) for t in OUTPUTS}, **{t: 1 for t in operator}}
 
-    graph = Graph("huhr_replay")
-    received: dict[str, dict[int, Any]] = {t: {} for t in OUTPUTS}
+    graph = Graph("huhr_replay", executor="events")  # it only feeds and collects (huhr_ros.processes)
+    raw: dict[str, dict[int | None, bytes]] = {t: {} for t in OUTPUTS}
     extra_copies: dict[str, int] = {}
 
     def keep(topic: str):
-        def on(msg: Any) -> None:
-            stamp = header_stamp_ns(msg)
-            if stamp in received[topic]:
+        def on(data: bytes) -> None:  # decoded after the run: in the loop only the stamp is needed
+            stamp = cdr_stamp_ns(data)
+            if stamp in raw[topic]:
                 extra_copies[topic] = extra_copies.get(topic, 0) + 1
-            received[topic][stamp] = msg
+            raw[topic][stamp] = data
         return on
 
     pubs = {t: graph.publisher(message_class(run.types[t]), f"{ns}/{t}") for t in (*inputs, *operator)}
     clock_pub = graph.publisher(Clock, "/clock")
     for t in OUTPUTS:
-        graph.collect(message_class(f"huhr_msgs/msg/{_OUTPUT_TYPES[t]}"), f"{ns}/{t}", fn=keep(t))
+        graph.collect(message_class(f"huhr_msgs/msg/{_OUTPUT_TYPES[t]}"), f"{ns}/{t}", fn=keep(t), raw=True)
     diags = {n: DiagnosticsWatch(graph, f"{ns}/{n}") for n in NODES}
     node_params: dict[str, Any] = {"params_file": params_file, "scenario": scenario, **overrides}
     if "wall_distance" not in inputs:
@@ -297,7 +297,7 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
                     pubs[t].publish(run.stepped[t][stamp])
             sensed, want = run.sensed(stamp), due_outputs(run, stamp, outputs)
             # A dropout tick waits at most DROPOUT_WAIT_S, so that the ticks go out no faster than the nodes act.
-            done = graph.spin_until(lambda w=want, s=stamp: all(s in received[t] for t in w) or bool(dead()),
+            done = graph.spin_until(lambda w=want, s=stamp: all(s in raw[t] for t in w) or bool(dead()),
                                     step_timeout if sensed else min(step_timeout, DROPOUT_WAIT_S))
             if dead():
                 break
@@ -323,6 +323,8 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
         for p in procs.values():
             p.stop()
         graph.close()
+    received = {t: {s: deserialize_message(data, message_class(f"huhr_msgs/msg/{_OUTPUT_TYPES[t]}")) for s, data in raw[t].items()}
+                for t in OUTPUTS}
     result.diffs = _diffs(run, received)
     for t, n in extra_copies.items():
         result.problems.append(f"{t}: {n} messages published twice for the same stamp")

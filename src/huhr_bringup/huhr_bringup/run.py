@@ -41,7 +41,7 @@ import shutil
 import sys
 import time
 from collections import defaultdict
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping, MutableMapping
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -91,24 +91,62 @@ class RunError(HuhrError):
     """A process of the stack failed."""
 
 
-def _collectors(graph: Any, ns: str) -> dict[str, dict[int, Any]]:
+class _Decoded(MutableMapping):
+    """stamp -> fn(message) of one collected topic, kept as the serialised bytes until first read.
+
+    The supervisor takes seven topics a step for the KPIs and the restarts, and reads most of
+    them once, after the run: deserialised in the callback they cost it about 1 ms of CPU a step,
+    on the two cores the stack steps on (issue 7)."""
+
+    def __init__(self, msg_type: type, fn: Callable[[Any], Any]) -> None:
+        from rclpy.serialization import deserialize_message
+
+        from huhr_ros.msgs import cdr_stamp_ns
+
+        self._type, self._fn = msg_type, fn
+        self._deserialize, self._stamp = deserialize_message, cdr_stamp_ns
+        self._items: dict[int, Any] = {}
+
+    def put(self, data: bytes) -> None:
+        stamp = self._stamp(data)
+        if stamp is not None:
+            self._items[stamp] = data
+
+    def __getitem__(self, stamp: int) -> Any:
+        value = self._items[stamp]
+        if type(value) is bytes:
+            value = self._items[stamp] = self._fn(self._deserialize(value, self._type))
+        return value
+
+    def __setitem__(self, stamp: int, value: Any) -> None:
+        self._items[stamp] = value
+
+    def __delitem__(self, stamp: int) -> None:
+        del self._items[stamp]
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+
+def _collectors(graph: Any, ns: str) -> dict[str, Any]:
+    """What the supervisor keeps of each topic it listens to (WATCHED), by stamp (``_Decoded``)."""
     from huhr_msgs.msg import CpgState, GaitMode, HipTargets, LegContacts, ThrusterCommand
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState
 
-    from huhr_ros.msgs import stamp_ns
+    data: dict[str, Any] = defaultdict(dict)
 
-    data: dict[str, dict[int, Any]] = defaultdict(dict)
+    def keep(name: str, msg_type: type, fn: Callable[[Any], Any], last: int | None = None) -> Callable[[bytes], None]:
+        """Every message of the topic as data[name] (only the ``last`` newest, when given)."""
+        store = data[name] = _Decoded(msg_type, fn)
 
-    def keep(name: str, fn):
-        return lambda m: data[name].__setitem__(stamp_ns(m.header.stamp), fn(m))
-
-    def keep_last(name: str, fn, n: int = 8):
-        def on(m: Any) -> None:
-            d = data[name]
-            d[stamp_ns(m.header.stamp)] = fn(m)
-            while len(d) > n:
-                del d[next(iter(d))]
+        def on(b: bytes) -> None:
+            store.put(b)
+            while last is not None and len(store) > last:
+                del store[next(iter(store))]
         return on
 
     def both(a, b):
@@ -120,21 +158,26 @@ def _collectors(graph: Any, ns: str) -> dict[str, dict[int, Any]]:
     def fields(*names: str):
         return lambda m: {k: np.array(getattr(m, k)) for k in names}
 
-    graph.collect(Odometry, f"{ns}/sim/ground_truth", fn=keep("truth", lambda m: (
+    def collect(msg_type: type, topic: str, fn: Callable[[bytes], None]) -> None:
+        graph.collect(msg_type, f"{ns}/{topic}", fn=fn, raw=True)
+
+    collect(Odometry, "sim/ground_truth", keep("truth", Odometry, lambda m: (
         (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z),
         (m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w))))
-    graph.collect(GaitMode, f"{ns}/gait_mode", fn=both(keep("mode", lambda m: (m.mode, m.wall_index)),
-                                                       keep_last("mode_full", fields("mode", "wall_index", "leg_wall_pitch"))))
+    collect(GaitMode, "gait_mode", both(keep("mode", GaitMode, lambda m: (m.mode, m.wall_index)),
+                                        keep("mode_full", GaitMode, fields("mode", "wall_index", "leg_wall_pitch"), last=8)))
     # cpg_state and hip_targets: also the whole of the last few, for a restarted cpg node (huhr_core.resume).
     # One subscription per topic: huhr run counts them to know when the recorder has subscribed too.
     cpg_fields = fields("u", "v", "stance", "cycle", "heading_error", "desired_heading")
-    graph.collect(CpgState, f"{ns}/cpg_state", fn=both(keep("cpg", lambda m: tuple(m.stance)), keep_last("cpg_full", cpg_fields)))
-    graph.collect(JointState, f"{ns}/joint_states", fn=keep("joints", lambda m: tuple(m.position)))
-    graph.collect(LegContacts, f"{ns}/sim/leg_contacts", fn=keep("contacts", lambda m: (
+    collect(CpgState, "cpg_state", both(keep("cpg", CpgState, lambda m: tuple(m.stance)),
+                                        keep("cpg_full", CpgState, cpg_fields, last=8)))
+    collect(JointState, "joint_states", keep("joints", JointState, lambda m: tuple(m.position)))
+    collect(LegContacts, "sim/leg_contacts", keep("contacts", LegContacts, lambda m: (
         tuple(m.in_contact), tuple(m.normal_force), tuple(m.tangential_force), tuple(m.slip_speed))))
-    graph.collect(HipTargets, f"{ns}/hip_targets", fn=both(keep("targets", lambda m: tuple(m.position)), keep_last(
-        "targets_full", fields("position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta"))))
-    graph.collect(ThrusterCommand, f"{ns}/thrust", fn=keep("thrust", lambda m: (tuple(m.thrust), tuple(m.saturated))))
+    collect(HipTargets, "hip_targets", both(keep("targets", HipTargets, lambda m: tuple(m.position)), keep(
+        "targets_full", HipTargets, fields("position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta"),
+        last=8)))
+    collect(ThrusterCommand, "thrust", keep("thrust", ThrusterCommand, lambda m: (tuple(m.thrust), tuple(m.saturated))))
     return data
 
 

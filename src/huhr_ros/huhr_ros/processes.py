@@ -96,11 +96,13 @@ class Graph:
         self._pubs.append(pub)
         return pub
 
-    def collect(self, msg_type: type, topic: str, into: list | None = None, fn: Callable[[Any], Any] | None = None) -> list:
-        """Subscribe; every message (or fn(message)) is appended to the returned list."""
+    def collect(self, msg_type: type, topic: str, into: list | None = None, fn: Callable[[Any], Any] | None = None,
+                raw: bool = False) -> list:
+        """Subscribe; every message (or fn(message)) is appended to the returned list. ``raw``: the
+        message is its serialised bytes (no deserialisation in the callback)."""
         out = [] if into is None else into
         take = (lambda m: out.append(fn(m))) if fn else out.append
-        sub = self.node.create_subscription(msg_type, topic, take, qos.CONTROL)
+        sub = self.node.create_subscription(msg_type, topic, take, qos.CONTROL, raw=raw)
         self._subs.append(sub)
         return out
 
