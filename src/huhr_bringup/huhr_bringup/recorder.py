@@ -41,7 +41,6 @@ import signal
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 from huhr_bringup.bag_writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, MIN_CHUNK_SIZE, BagWriter, Topic
 from huhr_ros.msgs import cdr_stamp_ns
@@ -227,7 +226,7 @@ def make_node(argv: list[str]):
                 from rosgraph_msgs.msg import Clock as ClockMsg
 
                 clock_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE)
-                self.create_subscription(ClockMsg, "/clock", self.on_clock, clock_qos)
+                self.create_subscription(ClockMsg, "/clock", self.on_clock, clock_qos, raw=True)
             from diagnostic_msgs.msg import DiagnosticArray
 
             self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -294,8 +293,11 @@ def make_node(argv: list[str]):
             self.topics[name] = topic
             self.get_logger().info(f"subscribed to {name} [{typename}]")
 
-        def on_clock(self, msg: Any) -> None:
-            self.clock_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        def on_clock(self, data: bytes) -> None:
+            stamp = cdr_stamp_ns(data)  # a rosgraph_msgs/Clock is one builtin_interfaces/Time
+            if stamp is None:
+                return
+            self.clock_ns = stamp
             held, self.held = self.held, []
             for topic, data in held:
                 self.write(topic, data, self.clock_ns)

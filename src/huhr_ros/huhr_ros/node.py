@@ -138,7 +138,7 @@ class ControllerNode(Node, metaclass=ABCMeta):
         from huhr_ros import qos
 
         self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9), optional)
-        self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.CONTROL)
+        self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.CONTROL, raw=True)  # only its stamp: cdr_stamp_ns
         assert self.diag is not None
         self.diag.extra.update({"safe_state": False, "silent_inputs": "", "safe_steps": 0, "watchdog_trips": 0})
 
@@ -175,11 +175,13 @@ class ControllerNode(Node, metaclass=ABCMeta):
         now = self.get_clock().now().nanoseconds
         return not (now > 0 and t > now + FUTURE_TOLERANCE_NS)
 
-    def _on_clock(self, msg: Any) -> None:
-        """A /clock tick at t: give up on steps that can no longer complete, then act for step t
-        if a watched input is silent."""
+    def _on_clock(self, data: bytes) -> None:
+        """A /clock tick at t (the serialised rosgraph_msgs/Clock): give up on steps that can no
+        longer complete, then act for step t if a watched input is silent."""
         wd = self.watchdog
-        t = stamp_ns(msg.clock)
+        t = cdr_stamp_ns(data)
+        if t is None:
+            return
         if wd.tick(t):
             self._last_out_ns = -1  # sim time went back
         for join in self._joins:
