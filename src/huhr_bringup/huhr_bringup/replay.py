@@ -309,8 +309,11 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
                     break
             for topic, data in schedule.get(i, []):
                 pubs[topic].publish(data)
-                pubs[topic].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S))
                 value = _wrap(float(decode(run, topic, data).data)) if topic == "desired_yaw" else None
+                if value is None:  # no report to wait for: until every reader has it
+                    pubs[topic].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S))
+                # desired_yaw: the cpg's report proves it took it; waiting for the DDS acknowledgement as
+                # well took 3 s here (Fast DDS acknowledges on its next heartbeat)
                 if value is not None and not graph.spin_until(
                         lambda v=value: _reported_yaw(diags["cpg"]) == v or bool(dead()), CONFIRM_TIMEOUT_S):
                     result.problems.append(f"the cpg node did not report desired_yaw {value!r} after t = {stamp / 1e9:.2f} s")
