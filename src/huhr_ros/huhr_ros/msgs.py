@@ -240,7 +240,7 @@ def fill_cpg_state(msg: Any, out: Any) -> Any:
     msg.v = np.asarray(out.v, dtype=np.float64)
     msg.phase = np.asarray(out.phase, dtype=np.float64)
     msg.stance = np.asarray(out.stance, dtype=bool).tolist()
-    msg.cycle = np.minimum(np.maximum(np.asarray(out.cycle), 0), 2**32 - 1)  # uint32 in the message
+    msg.cycle = np.minimum(np.maximum(np.asarray(out.cycle), 0), 2**32 - 1).astype(np.uint32)
     msg.heading_error = float(out.heading_error)
     msg.desired_heading = float(out.desired_heading)
     return msg
