@@ -299,8 +299,8 @@ def make_node(argv: list[str]):
                 return
             self.clock_ns = stamp
             held, self.held = self.held, []
-            for topic, data in held:
-                self.write(topic, data, self.clock_ns)
+            for topic, message in held:
+                self.write(topic, message, self.clock_ns)
 
         def on_message(self, topic: _Recorded, data: bytes) -> None:
             if self.finished:
