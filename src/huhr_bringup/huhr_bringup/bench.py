@@ -18,8 +18,10 @@ MEASUREMENTS:
    bridge, mode_switcher, cpg, hip_pd) and thrust (5 hops: ... allocator) stamped t_k, p50/p99
    (the bridge's ``latency_log``; the first WARMUP_STEPS steps are left out);
 6. **per-node compute**: from that run, each node's step callback less its publish calls
-   (``compute_only_*`` on /diagnostics), p50/p99 in µs, and the p99 of its thread CPU time
-   (``cpu_p99_us``: without the time the other processes had the core);
+   (``compute_only_*`` on /diagnostics), p50/p99 in µs, the p99 of its thread CPU time
+   (``cpu_p99_us``: without the time the other processes had the core), and that thread CPU
+   time less publish (``cpu_only_*``: the node's own compute, without the middleware and the
+   waits for a core);
 7. **recorder**: the highest aggregate rate of the stack's message mix (bench_peer blast) the
    recorder took with zero loss, msg/s and MB/s, and its CPU share (of one core) in item 4's
    recorded run;
@@ -386,9 +388,15 @@ def measure_realtime(b: Bench) -> None:
         b.add(f"node_{name}_compute_p99_us", p99, "µs", f"{name}: step callback less publish, p99", 6, "<= 200 µs")
         try:  # thread CPU time: the same callback without the time the OS gave other processes (2 cores, 6 processes)
             b.add(f"node_{name}_cpu_p99_us", float(d["cpu_p99_us"]), "µs", f"{name}: step callback thread CPU time (with publish), p99", 6)
+            b.add(f"node_{name}_cpu_only_p50_us", float(d["cpu_only_p50_us"]), "µs",
+                  f"{name}: step callback thread CPU time less publish, p50", 6)
+            b.add(f"node_{name}_cpu_only_p99_us", float(d["cpu_only_p99_us"]), "µs",
+                  f"{name}: step callback thread CPU time less publish, p99", 6)
         except (KeyError, ValueError):
-            raise BenchError(f"realtime: {name} reported no cpu_p99_us on /diagnostics (see {logs / (name + '.log')})") from None
-        node_details[name] = {k: float(d[k]) for k in ("steps", "compute_p50_us", "compute_p99_us", "cpu_p50_us", "cpu_p99_us") if k in d}
+            raise BenchError(f"realtime: {name} reported no cpu_p99_us or cpu_only_* on /diagnostics "
+                             f"(see {logs / (name + '.log')})") from None
+        node_details[name] = {k: float(d[k]) for k in ("steps", "compute_p50_us", "compute_p99_us", "cpu_p50_us", "cpu_p99_us",
+                                                       "cpu_only_p50_us", "cpu_only_p99_us") if k in d}
     b.details["nodes"] = node_details
 
 

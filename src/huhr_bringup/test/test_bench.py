@@ -25,6 +25,7 @@ FIGURES = [
     *[f"realtime_sensor_to_{k}_{p}_us" for k in ("command", "hip_efforts", "thrust") for p in ("p50", "p99")],
     *[f"node_{n}_compute_{p}_us" for n in ("mode_switcher", "cpg", "hip_pd", "allocator") for p in ("p50", "p99")],
     *[f"node_{n}_cpu_p99_us" for n in ("mode_switcher", "cpg", "hip_pd", "allocator")],
+    *[f"node_{n}_cpu_only_{p}_us" for n in ("mode_switcher", "cpg", "hip_pd", "allocator") for p in ("p50", "p99")],
     "recorder_cpu_share", "recorder_cpu_fraction_of_stack", "recorder_lossless_msg_per_s", "recorder_lossless_mb_per_s",
     "replay_speed", "replay_in_process_speed",
 ]
@@ -64,6 +65,16 @@ def test_ratios_are_the_figures_over_their_floors(bench) -> None:
     assert ratios["realtime_sensor_to_thrust_p50_per_hop_vs_pingpong"]["per"] == 5
     assert ratios["realtime_sensor_to_hip_efforts_p50_per_hop_vs_pingpong"]["per"] == 4
     assert ratios["lockstep_rtf_vs_inprocess"]["to"] == "inprocess_rtf"
+
+
+def test_a_nodes_own_cpu_time_is_within_its_cpu_time_with_publish(bench) -> None:
+    """cpu_only is the thread CPU time of the step callback less that inside publish: never more
+    than the whole, at each percentile."""
+    figures = bench[1]["figures"]
+    for n in ("mode_switcher", "cpg", "hip_pd", "allocator"):
+        own, whole = figures[f"node_{n}_cpu_only_p99_us"]["value"], figures[f"node_{n}_cpu_p99_us"]["value"]
+        assert 0 < own <= whole, (n, own, whole)
+        assert figures[f"node_{n}_cpu_only_p50_us"]["value"] <= own, n
 
 
 def test_the_markdown_table_has_every_figure(bench) -> None:

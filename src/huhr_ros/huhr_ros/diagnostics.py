@@ -10,7 +10,9 @@ Level ERROR while the node is in its safe state (``error``: why; huhr_ros.node, 
 (wall time inside the step callback: compute and publish, over the last ``window`` steps),
 ``cpu_p50_us`` / ``cpu_p99_us`` (the same as thread CPU time: without the time the process
 waited for a core), ``compute_only_p50_us`` / ``compute_only_p99_us`` (the step callback's wall
-time less the time inside ``publish``: the node's own compute, without the middleware) and
+time less the time inside ``publish``: the node's own compute, without the middleware),
+``cpu_only_p50_us`` / ``cpu_only_p99_us`` (thread CPU time less that inside ``publish``: the
+node's own compute, without the middleware and without the waits for a core) and
 ``last_problem``, and the graph as this node sees it: ``publishers_<topic>`` for each of its
 subscriptions and ``subscribers_<topic>`` for each of its publishers (a launcher can wait on
 these until every input and output is matched).
@@ -94,6 +96,7 @@ class Diagnostics:
         self.compute_s = Window(window)
         self.cpu_s = Window(window)
         self.compute_only_s = Window(window)
+        self.cpu_only_s = Window(window)
         self.error = ""
         """Non-empty while the node is in its safe state: level ERROR with this message."""
         self.extra: dict[str, Any] = {}
@@ -125,25 +128,29 @@ class Diagnostics:
         self.last_problem = text
         self.node.get_logger().warning(text, throttle_duration_sec=1.0)
 
-    def step_done(self, seconds: float, cpu_seconds: float, compute_only_seconds: float | None = None) -> None:
+    def step_done(self, seconds: float, cpu_seconds: float, compute_only_seconds: float | None = None,
+                  cpu_only_seconds: float | None = None) -> None:
         """One published step that took ``seconds`` (wall) and ``cpu_seconds`` (thread CPU) inside the
-        callback, ``compute_only_seconds`` of the wall time outside ``publish`` (default: all of it)."""
+        callback, ``compute_only_seconds`` of the wall time and ``cpu_only_seconds`` of the thread CPU
+        time outside ``publish`` (default: all of it)."""
         self.steps += 1
         self.compute_s.append(seconds)
         self.cpu_s.append(cpu_seconds)
         self.compute_only_s.append(seconds if compute_only_seconds is None else compute_only_seconds)
+        self.cpu_only_s.append(cpu_seconds if cpu_only_seconds is None else cpu_only_seconds)
 
     def bad_total(self) -> int:
         dropped = sum(s.dropped for s in self.join_stats)
         return sum(self.rejected.values()) + self.nonfinite_outputs + dropped
 
     def timing(self) -> dict[str, float]:
-        """compute_*, cpu_* and compute_only_* percentiles (µs) over the window ({} before a step)."""
+        """compute_*, cpu_*, compute_only_* and cpu_only_* percentiles (µs) over the window ({} before a step)."""
         if not len(self.compute_s):
             return {}
         a50, a99, amax = self.compute_s.percentiles(1e6)
         c50, c99, _ = self.cpu_s.percentiles(1e6)
         o50, o99, _ = self.compute_only_s.percentiles(1e6)
+        u50, u99, _ = self.cpu_only_s.percentiles(1e6)
         return {
             "compute_p50_us": a50,
             "compute_p99_us": a99,
@@ -152,6 +159,8 @@ class Diagnostics:
             "cpu_p99_us": c99,
             "compute_only_p50_us": o50,
             "compute_only_p99_us": o99,
+            "cpu_only_p50_us": u50,
+            "cpu_only_p99_us": u99,
         }
 
     def values(self) -> dict[str, Any]:
@@ -195,6 +204,7 @@ class Diagnostics:
         if t:
             text += (f"; step callback p50 {t['compute_p50_us']:.0f} us, p99 {t['compute_p99_us']:.0f} us, max {t['compute_max_us']:.0f} us"
                      f" (thread CPU p50 {t['cpu_p50_us']:.0f} us, p99 {t['cpu_p99_us']:.0f} us;"
-                     f" without publish p50 {t['compute_only_p50_us']:.0f} us, p99 {t['compute_only_p99_us']:.0f} us)")
+                     f" without publish p50 {t['compute_only_p50_us']:.0f} us, p99 {t['compute_only_p99_us']:.0f} us;"
+                     f" thread CPU without publish p50 {t['cpu_only_p50_us']:.0f} us, p99 {t['cpu_only_p99_us']:.0f} us)")
         text += f"; {sum(self.rejected.values())} rejected inputs, {sum(s.dropped for s in self.join_stats)} dropped steps"
         return text

@@ -81,10 +81,10 @@ class ControllerNode(Node, metaclass=ABCMeta):
         self.robot: RobotParameters | None = None
         self.diag: Diagnostics | None = None
         self._joins: list[StampJoin] = []
-        self._publish_time = [0.0]
+        self._publish_time = [0.0, 0.0]
         self.watchdog: Watchdog | None = None
         self._last_out_ns = -1
-        """Wall seconds spent in the publishers' ``publish`` during the current step (TimedPublisher)."""
+        """Wall and thread CPU seconds spent in the publishers' ``publish`` during the current step (TimedPublisher)."""
         self._given_up = 0
         """Steps given up because an input they waited for went silent after them (``_compute``)."""
 
@@ -306,21 +306,21 @@ class ControllerNode(Node, metaclass=ABCMeta):
 
     def timed_step(self, fn: Callable[[], bool]) -> bool:
         """Run one step callback; a step that published counts, with its duration (wall, thread
-        CPU, and wall less the time inside ``publish``), in diagnostics."""
+        CPU, and both less the time inside ``publish``), in diagnostics."""
         spent = self._publish_time
-        spent[0] = 0.0
+        spent[0] = spent[1] = 0.0
         t0, c0 = time.perf_counter(), time.thread_time()
         published = fn()
         if published:
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
             assert self.diag is not None
-            self.diag.step_done(wall, time.thread_time() - c0, wall - spent[0])
+            self.diag.step_done(wall, cpu, wall - spent[0], cpu - spent[1])
         return bool(published)
 
 
 class TimedPublisher:
-    """A publisher whose ``publish`` adds its wall time to ``spent[0]``; everything else is the
-    rclpy publisher's."""
+    """A publisher whose ``publish`` adds its wall time to ``spent[0]`` and its thread CPU time to
+    ``spent[1]``; everything else is the rclpy publisher's."""
 
     __slots__ = ("_pub", "_spent")
 
@@ -329,9 +329,10 @@ class TimedPublisher:
         self._spent = spent
 
     def publish(self, msg: Any) -> None:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         self._pub.publish(msg)
         self._spent[0] += time.perf_counter() - t0
+        self._spent[1] += time.thread_time() - c0
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._pub, name)
