@@ -7,7 +7,13 @@ Measured on this machine, one after the other (never two at once), each by a fun
 MEASUREMENTS:
 
 1. **raw rclpy** (floor): ping-pong between two bare rclpy processes (huhr_bringup.bench_peer):
-   one-way latency p50/p99, an Imu on the HUHR QoS, spun by the executor the nodes use;
+   one-way latency p50/p99, an Imu on the HUHR QoS, spun by the executor the nodes use; and
+   **the stack's graph** with nothing computed (bench_peer ``null`` and ``drive``): the same
+   processes, subscriptions, QoS and message sizes as ``huhr run`` without the recorder (read
+   off the nodes), no physics: its lockstep real-time factor and, one step per control period,
+   its sensor-to-command latency p50/p99. That is what rclpy and DDS alone cost the stack here
+   (the driver is the bridge and the supervisor in one process, one fewer than ``huhr run``
+   has, so this floor errs high);
 2. **physics** (floor): HuhrSim stepping with fixed commands, no ROS: real-time factor;
 3. **in-process reference**: huhr_bringup.inprocess (huhr_core and the same model in one
    process, no DDS) on ``paper``: real-time factor, the best the architecture could do;
@@ -29,8 +35,9 @@ MEASUREMENTS:
    sim seconds per wall second, with the nodes as processes over DDS and ``--in-process``
    (``--quick``: the first 50 steps of one bag).
 
-Ratios to the floors: full-stack latency per hop against the raw ping-pong, and the full-stack
-real-time factor against the in-process one; these are the stable figures on a noisy machine.
+Ratios to the floors: full-stack latency per hop against the raw ping-pong and against the null
+graph's, and the full-stack real-time factor against the in-process one and the null graph's;
+these are the stable figures on a noisy machine.
 The bench runs in a ROS domain of its own (``--domain``, default a random one in 101..230).
 Nothing here asserts a target: the table shows each beside its target.
 """
@@ -84,12 +91,15 @@ class Sizes:
     replay_steps: int | None
     """Steps of each golden bag replayed (None: all); ``replay_bags`` bags."""
     replay_bags: int | None
+    floor_paced: int
+    """Steps of the null graph one control period apart (latency), then ``floor_steps`` back to back."""
+    floor_steps: int
 
 
 FULL = Sizes(pings=5000, physics_steps=3500, sim_s=None, realtime_s=30.0, recorder_rates=(2000, 5000, 10000, 12500, 15000, 20000, 40000),
-             recorder_seconds=3.0, replay_steps=None, replay_bags=None)
+             recorder_seconds=3.0, replay_steps=None, replay_bags=None, floor_paced=1000, floor_steps=3500)
 QUICK = Sizes(pings=300, physics_steps=100, sim_s=2.0, realtime_s=2.0, recorder_rates=(1000, 3000), recorder_seconds=0.5,
-              replay_steps=50, replay_bags=1)
+              replay_steps=50, replay_bags=1, floor_paced=60, floor_steps=100)
 
 
 @dataclass(frozen=True)
@@ -242,6 +252,54 @@ def measure_pingpong(b: Bench) -> None:
     b.add("pingpong_one_way_p50_us", p50, "µs", "raw rclpy ping-pong, one way, p50", 1)
     b.add("pingpong_one_way_p99_us", p99, "µs", "raw rclpy ping-pong, one way, p99", 1)
     b.details["pingpong_us"] = {k: {"p50": v[0], "p99": v[1]} for k, v in results.items()}
+
+
+def measure_graph_floor(b: Bench) -> None:
+    """Item 1, the floor of items 4 and 5: the stack's graph in bare rclpy processes that compute
+    nothing (bench_peer ``null`` and ``drive``), read off the four nodes built in this process."""
+    import rclpy
+
+    from huhr_bringup.bench_peer import graph_spec
+    from huhr_bringup.replay_inprocess import start_nodes
+    from huhr_bringup.run import NODES, WATCHED, controller_params
+
+    work = b.fresh("graph_floor")
+    ns = f"/huhr_bench_floor_{os.getpid()}"
+    context = rclpy.Context()
+    rclpy.init(args=[], context=context)
+    nodes: dict[str, Any] = {}
+    try:
+        start_nodes(nodes, context, ns, controller_params({"params_file": b.params.source, "scenario": b.scenario.source}))
+        spec = graph_spec(nodes, ns)
+    finally:
+        for node in nodes.values():
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    spec_file, out = work / "graph.json", work / "drive.json"
+    spec_file.write_text(json.dumps(spec, indent=1) + "\n")
+    period = b.params.control.period
+    peers: dict[str, subprocess.Popen] = {}
+    try:
+        for name in NODES:
+            with open(work / f"null_{name}.log", "w") as log:
+                peers[name] = subprocess.Popen(_peer("null", "--spec", str(spec_file), "--node", name), env=b.env,
+                                               stdout=log, stderr=subprocess.STDOUT, text=True)
+        done = subprocess.run(_peer("drive", "--spec", str(spec_file), "--watched", ",".join(WATCHED), "--period", f"{period!r}",
+                                    "--paced", str(b.sizes.floor_paced), "--steps", str(b.sizes.floor_steps), "--out", str(out)),
+                              env=b.env, capture_output=True, text=True, timeout=PEER_TIMEOUT_S + 2 * (b.sizes.floor_paced + b.sizes.floor_steps) * period)
+    finally:
+        for p in peers.values():
+            _stop(p)
+    if done.returncode != 0 or not out.is_file():
+        raise BenchError(f"graph floor: the driver failed: {(done.stderr or done.stdout).strip().splitlines()[-1:]} (see {work})")
+    res = json.loads(out.read_text())
+    p50, p99 = _percentiles(res["latency_us"][WARMUP_STEPS:])
+    what = "raw rclpy, the stack's graph with null nodes (no physics, nothing computed)"
+    b.add("graph_floor_lockstep_rtf", res["steps"] * res["period_s"] / res["wall_s"], "x", f"{what}, lockstep, real-time factor", 1)
+    b.add("graph_floor_sensor_to_command_p50_us", p50, "µs", f"{what}, one step per period, sensors to both commands, p50", 1)
+    b.add("graph_floor_sensor_to_command_p99_us", p99, "µs", f"{what}, one step per period, sensors to both commands, p99", 1)
+    b.details["graph_floor"] = {"paced_steps": len(res["latency_us"]), "lockstep_steps": res["steps"], "lockstep_wall_s": res["wall_s"],
+                                "subscriptions": {n: len(v["subs"]) for n, v in spec["nodes"].items()}}
 
 
 def measure_physics(b: Bench) -> None:
@@ -484,6 +542,7 @@ def measure_replay(b: Bench) -> None:
 
 MEASUREMENTS: list[tuple[str, Callable[[Bench], None]]] = [
     ("raw rclpy ping-pong", measure_pingpong),
+    ("raw rclpy, the stack's graph with null nodes", measure_graph_floor),
     ("physics", measure_physics),
     ("in-process reference", measure_inprocess),
     ("full stack, lockstep", measure_lockstep),
@@ -495,6 +554,9 @@ MEASUREMENTS: list[tuple[str, Callable[[Bench], None]]] = [
 
 RATIOS = [
     ("lockstep_rtf_vs_inprocess", "lockstep_rtf", "inprocess_rtf", 1, "full-stack lockstep RTF / in-process RTF"),
+    ("lockstep_rtf_vs_graph_floor", "lockstep_rtf", "graph_floor_lockstep_rtf", 1, "full-stack lockstep RTF / the null graph's"),
+    *[(f"realtime_sensor_to_command_{p}_vs_graph_floor", f"realtime_sensor_to_command_{p}_us", f"graph_floor_sensor_to_command_{p}_us", 1,
+       f"sensors to both commands, {p} / the null graph's") for p in ("p50", "p99")],
     ("lockstep_recorded_rtf_vs_inprocess", "lockstep_recorded_rtf", "inprocess_rtf", 1,
      "full-stack lockstep RTF with the recorder / in-process RTF"),
     ("inprocess_rtf_vs_physics", "inprocess_rtf", "physics_rtf", 1, "in-process RTF / physics RTF"),
@@ -529,19 +591,18 @@ def _fmt(value: float) -> str:
 
 def markdown(figures: dict[str, Figure], rat: dict[str, Ratio], meta: dict[str, Any]) -> str:
     """The table of bench.md."""
-    by_num = {r.of: (k, r) for k, r in rat.items()}
+    by_num: dict[str, list[Ratio]] = {}
+    for r in rat.values():
+        by_num.setdefault(r.of, []).append(r)
     lines = [
         "| # | figure | value | ratio to its floor | target |",
         "| --- | --- | --- | --- | --- |",
     ]
     for key, f in sorted(figures.items(), key=lambda kv: kv[1].item):
-        ratio = ""
-        if key in by_num:
-            _, r = by_num[key]
-            ratio = f"{_fmt(r.value)} ({'per hop, ' if r.per > 1 else ''}vs `{r.to}`)"
+        ratio = "; ".join(f"{_fmt(r.value)} ({'per hop, ' if r.per > 1 else ''}vs `{r.to}`)" for r in by_num.get(key, []))
         unit = f" {f.unit}" if f.unit and f.unit != "x" else ("x" if f.unit == "x" else "")
         lines.append(f"| {f.item} | {f.label} (`{key}`) | {_fmt(f.value)}{unit} | {ratio} | {f.target} |")
-    extra = [k for k, r in rat.items() if r.of not in figures or by_num.get(r.of, (None,))[0] != k]
+    extra = [k for k, r in rat.items() if r.of not in figures]
     for key in extra:
         r = rat[key]
         lines.append(f"| | {r.label} (`{key}`) | | {_fmt(r.value)} | |")
@@ -648,6 +709,6 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--quick", action="store_true", help="tiny sizes: every figure once, in about a minute (the smoke test)")
     p.add_argument("--domain", type=_domain, default=None, help="ROS domain id (default: a random one in 101..230)")
     p.add_argument("--only", nargs="+", default=None, metavar="WORD",
-                   help="run only the measurements whose function name contains a WORD (pingpong, physics, inprocess, "
-                        "lockstep, realtime, recorder, replay)")
+                   help="run only the measurements whose function name contains a WORD (pingpong, graph, physics, "
+                        "inprocess, lockstep, realtime, recorder, replay)")
     p.set_defaults(func=_cmd)

@@ -18,6 +18,20 @@ of one lockstep step of the stack (/clock, the sensors, the evaluation topics, t
 topics: the same types and sizes) on topics ``PREFIX/pN/<name>``, paced on the wall clock, for
 ``seconds``; it first waits until each of its publishers has a subscriber (the recorder). It
 writes what it sent, per phase, to ``--out``.
+
+``null`` and ``drive`` are the stack's graph with nothing computed (the floor of items 4 and 5).
+``graph_spec`` reads the graph off the four controller nodes themselves, built in one process
+(huhr_bringup.replay_inprocess.start_nodes): each node's subscriptions (topic, type, raw or
+not, QoS: /clock twice, the time source's and the watchdog's), the inputs its step joins and the
+outputs it publishes. A ``null`` process per node makes the same subscriptions and, once every
+joined input of a stamp is in, publishes its outputs stamped so (the ``step_messages`` of those
+topics, in the node's order); it has no /diagnostics, timers or parameters, and computes nothing.
+``drive`` stands in for the bridge and for ``huhr run``'s supervisor (one process): each step it
+publishes /clock and the bridge's six topics (``BRIDGE_TOPICS``, ``step_messages``), takes the
+supervisor's topics raw (huhr_bringup.run.WATCHED), and waits for hip_efforts and thrust of the
+stamp. First ``--paced`` steps one control period apart on the wall clock (realtime: sensor to
+command latency, from the publish of imu as the bridge's ``latency_log``), then ``--steps``
+back to back (lockstep: the real-time factor with no physics and no compute).
 """
 
 from __future__ import annotations
@@ -191,9 +205,202 @@ def blast(prefix: str, rates: list[float], seconds: float, out: Path, timeout_s:
     return 0
 
 
+BRIDGE_TOPICS = ("/clock", "imu", "joint_states", "wall_distance", "sim/ground_truth", "sim/leg_contacts")
+"""What the bridge publishes each step, in its order (huhr_sim_bridge.bridge_node._publish_sensors)."""
+COMMANDS = ("hip_efforts", "thrust")
+"""What the bridge waits for in lockstep."""
+
+
+def _type_name(cls: type) -> str:
+    return f"{cls.__module__.split('.')[0]}/msg/{cls.__name__}"
+
+
+def _qos_of(doc: dict[str, Any]) -> Any:
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(history=HistoryPolicy[doc["history"]], depth=int(doc["depth"]),
+                      reliability=ReliabilityPolicy[doc["reliability"]], durability=DurabilityPolicy[doc["durability"]])
+
+
+def graph_spec(nodes: dict[str, Any], namespace: str) -> dict[str, Any]:
+    """The graph of the started controller ``nodes`` (name -> ControllerNode), as ``null`` takes it."""
+    from huhr_bringup.replay import NODE_OUTPUTS
+
+    spec: dict[str, Any] = {"namespace": namespace, "nodes": {}}
+    for name, node in nodes.items():
+        subs = [{"topic": sub.topic_name, "type": _type_name(sub.msg_type), "raw": bool(sub.raw),
+                 "qos": {k: getattr(sub.qos_profile, k).name for k in ("history", "reliability", "durability")}
+                 | {"depth": sub.qos_profile.depth}} for sub in node.subscriptions]
+        pubs = {pub.topic_name: pub for pub in node.publishers}
+        outputs = [{"topic": f"{namespace}/{t}", "type": _type_name(pubs[f"{namespace}/{t}"].msg_type)} for t in NODE_OUTPUTS[name]]
+        join = [f"{namespace}/{t}" for t in (node.join.primary, *node.join.others)]
+        spec["nodes"][name] = {"subs": subs, "join": join, "outputs": outputs}
+    return spec
+
+
+def _step_message(topic: str) -> Any:
+    """The ``step_messages`` message of a topic (by its last name: /clock, /huhr/sim/ground_truth, imu)."""
+    return dict(step_messages())[topic.rsplit("/", 1)[-1]]
+
+
+def null(spec_file: Path, name: str, executor_kind: str | None) -> int:
+    """Node ``name`` of the spec with nothing computed, until shut down."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    from huhr_bringup.msgtools import message_class
+    from huhr_ros.msgs import set_stamp, stamp_ns
+
+    me = json.loads(spec_file.read_text())["nodes"][name]
+    rclpy.init()
+    node = rclpy.create_node(f"null_{name}")
+    pubs = []
+    for out in me["outputs"]:
+        msg = _step_message(out["topic"])
+        pubs.append((node.create_publisher(type(msg), out["topic"], _qos()), msg))
+    join = frozenset(me["join"])
+    pending: dict[int, set[str]] = {}
+
+    def joined(topic: str) -> Any:
+        def on(msg: Any) -> None:
+            t = stamp_ns(msg.header.stamp)
+            got = pending.setdefault(t, set())
+            got.add(topic)
+            if got >= join:
+                del pending[t]
+                for pub, out in pubs:
+                    pub.publish(set_stamp(out, t))
+            while len(pending) > 100:  # a stamp that never completes
+                del pending[min(pending)]
+        return on
+
+    for sub in me["subs"]:
+        topic, cls, qos = sub["topic"], message_class(sub["type"]), _qos_of(sub["qos"])
+        callback = (lambda data: None) if sub["raw"] else (joined(topic) if topic in join else (lambda msg: None))
+        node.create_subscription(cls, topic, callback, qos, raw=sub["raw"])
+    executor = make_executor(executor_kind)
+    executor.add_node(node)
+    try:
+        spin(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def drive(spec_file: Path, watched: list[str], period_s: float, paced: int, steps: int, out: Path, executor_kind: str | None,
+          timeout_s: float = 60.0) -> int:
+    """The bridge and supervisor of the null graph (module docstring); writes the latencies (µs) of
+    the paced steps and the wall seconds of the back-to-back ones to ``out``. Exit 1 when the
+    graph does not connect, or a step's commands do not come, within ``timeout_s``."""
+    import rclpy
+
+    from huhr_ros.msgs import NS_PER_S, cdr_stamp_ns, set_stamp
+
+    spec = json.loads(spec_file.read_text())
+    ns = spec["namespace"]
+    rclpy.init()
+    node = rclpy.create_node("null_bridge")
+    full = {t: t if t.startswith("/") else f"{ns}/{t}" for t in (*BRIDGE_TOPICS, *COMMANDS, *watched)}
+    consumers = {t: sum(s["topic"] == full[t] for n in spec["nodes"].values() for s in n["subs"]) for t in BRIDGE_TOPICS}
+    pubs = []
+    for t in BRIDGE_TOPICS:
+        msg = _step_message(t)
+        pubs.append((node.create_publisher(type(msg), full[t], _qos()), msg, t == "/clock"))
+    arrived: dict[str, dict[int, int]] = {t: {} for t in COMMANDS}
+
+    def keep(topic: str) -> Any:
+        def on(data: bytes) -> None:
+            stamp = cdr_stamp_ns(data)
+            if stamp is not None:
+                arrived[topic][stamp] = time.perf_counter_ns()
+        return on
+
+    subs = []
+    for t in dict.fromkeys((*COMMANDS, *watched)):
+        cls = type(_step_message(t))
+        subs.append(node.create_subscription(cls, full[t], keep(t) if t in COMMANDS else (lambda data: None), _qos(), raw=True))
+    executor = make_executor(executor_kind)
+    executor.add_node(node)
+    period_ns = round(period_s * NS_PER_S)
+    deadline = time.monotonic() + timeout_s
+
+    def send(t: int) -> int:
+        """Step t's messages; returns the perf counter at the publish of imu (the bridge's latency start)."""
+        t0 = 0
+        for pub, msg, is_clock in pubs:
+            if is_clock:
+                msg.clock.sec, msg.clock.nanosec = divmod(t, NS_PER_S)
+            else:
+                set_stamp(msg, t)
+                t0 = t0 or time.perf_counter_ns()
+            pub.publish(msg)
+        return t0
+
+    def wait(t: int) -> bool:
+        give_up = time.monotonic() + timeout_s
+        while not all(t in arrived[c] for c in COMMANDS):
+            if time.monotonic() > give_up:
+                return False
+            executor.spin_once(timeout_sec=1.0)
+        return True
+
+    try:
+        while not (all(p.get_subscription_count() >= consumers[t] for (p, _, _), t in zip(pubs, BRIDGE_TOPICS))
+                   and all(s.get_publisher_count() > 0 for s in subs)):
+            if time.monotonic() > deadline:
+                print(f"bench_peer: the null graph did not connect within {timeout_s:g} s", file=sys.stderr)
+                return 1
+            executor.spin_once(timeout_sec=0.05)
+        k = 1
+        while not all(arrived[c] for c in COMMANDS):  # the nodes' side of the matching can lag ours
+            send(k * period_ns)
+            k += 1
+            executor.spin_once(timeout_sec=0.1)
+            if time.monotonic() > deadline:
+                print(f"bench_peer: no commands from the null graph within {timeout_s:g} s", file=sys.stderr)
+                return 1
+        settle = time.monotonic() + 0.3
+        while time.monotonic() < settle:
+            executor.spin_once(timeout_sec=0.05)
+        latency: list[float] = []
+        start = k + 10
+        next_at = time.perf_counter()
+        for i in range(paced):
+            t = (start + i) * period_ns
+            t0 = send(t)
+            if not wait(t):
+                print(f"bench_peer: no commands for t = {t / 1e9:.3f} s within {timeout_s:g} s", file=sys.stderr)
+                return 1
+            latency.append((max(arrived[c][t] for c in COMMANDS) - t0) / 1e3)
+            next_at += period_s
+            pause = next_at - time.perf_counter()
+            if pause > 0:
+                time.sleep(pause)
+        start += paced + 10
+        w0 = time.perf_counter()
+        for i in range(steps):
+            t = (start + i) * period_ns
+            send(t)
+            if not wait(t):
+                print(f"bench_peer: no commands for t = {t / 1e9:.3f} s within {timeout_s:g} s", file=sys.stderr)
+                return 1
+        wall = time.perf_counter() - w0
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    out.write_text(json.dumps({"latency_us": latency, "steps": steps, "wall_s": wall, "period_s": period_s,
+                               "executor": type(executor).__name__}) + "\n")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m huhr_bringup.bench_peer", description=__doc__.splitlines()[0])
-    parser.add_argument("role", choices=("ping", "pong", "blast"))
+    parser.add_argument("role", choices=("ping", "pong", "blast", "null", "drive"))
     parser.add_argument("--topic", default="/huhr_bench")
     parser.add_argument("--count", type=int, default=2000)
     parser.add_argument("--warmup", type=int, default=100)
@@ -202,7 +409,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--prefix", default="/huhr_bench_rec")
     parser.add_argument("--rates", default="2000,10000", help="blast: aggregate msg/s of each phase, comma-separated")
     parser.add_argument("--seconds", type=float, default=2.0, help="blast: wall seconds per phase")
+    parser.add_argument("--spec", type=Path, default=None, help="null, drive: the graph (graph_spec, JSON)")
+    parser.add_argument("--node", default="", help="null: which node of the spec")
+    parser.add_argument("--watched", default="", help="drive: the supervisor's topics, comma-separated (relative names)")
+    parser.add_argument("--period", type=float, default=0.02, help="drive: the control period, s")
+    parser.add_argument("--paced", type=int, default=500, help="drive: steps one period apart (latency)")
+    parser.add_argument("--steps", type=int, default=2000, help="drive: steps back to back (real-time factor)")
     args = parser.parse_args(argv)
+    if args.role in ("null", "drive") and args.spec is None:
+        parser.error(f"{args.role} needs --spec")
+    if args.role == "null":
+        return null(args.spec, args.node, args.executor)
+    if args.role == "drive":
+        return drive(args.spec, [t for t in args.watched.split(",") if t], args.period, args.paced, args.steps, args.out, args.executor)
     if args.role == "pong":
         return pong(args.topic, args.executor)
     if args.role == "ping":

@@ -64,8 +64,9 @@ DROPOUT_WAIT_S = 0.5
 """Wall seconds a tick of a sensor dropout waits for the outputs the bag has at its stamp."""
 CONFIRM_TIMEOUT_S = 5.0
 """Wall seconds to wait for the cpg node to report an operator yaw on /diagnostics."""
-NODE_OUTPUTS = {"mode_switcher": ("gait_mode",), "cpg": ("cpg_state", "hip_targets"), "hip_pd": ("hip_efforts",),
+NODE_OUTPUTS = {"mode_switcher": ("gait_mode",), "cpg": ("hip_targets", "cpg_state"), "hip_pd": ("hip_efforts",),
                 "allocator": ("thrust",)}
+"""What each controller node publishes per step, in its order (the cpg: hip_targets first)."""
 
 
 class ReplayError(HuhrError):

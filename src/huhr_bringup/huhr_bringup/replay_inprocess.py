@@ -114,18 +114,33 @@ def _node_class(module: str) -> type:
     return found[0]
 
 
+def start_nodes(nodes: dict[str, Any], context: Any, namespace: str, node_params: Mapping[str, Any]) -> None:
+    """Build and start the four controller nodes (huhr_bringup.run.NODES) in ``context``, as their
+    processes do, with ``node_params`` as parameter overrides; each goes into ``nodes`` as it is
+    built, so that the caller can destroy those built before one that fails."""
+    from rclpy.parameter import Parameter
+
+    from huhr_bringup.run import NODES
+
+    overrides = [Parameter(k, value=v) for k, v in node_params.items()]
+    for name, module in NODES.items():
+        node = _node_class(module)(namespace=namespace, context=context, parameter_overrides=overrides,
+                                   allow_undeclared_parameters=False)
+        nodes[name] = node
+        node.start()
+
+
 def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any], result: Any,
                       max_timeouts: int, progress: bool = True) -> dict[str, dict[int, Any]]:
     """Step the four nodes through the bag's inputs in this process; fills ``result`` (steps,
     timing, timeouts, problems) and returns the outputs received, topic -> stamp -> message."""
     import rclpy
-    from rclpy.parameter import Parameter
     from rclpy.serialization import deserialize_message, serialize_message
     from rosgraph_msgs.msg import Clock
 
     from huhr_bringup.msgtools import message_class
     from huhr_bringup.replay import _OUTPUT_TYPES, _operator_schedule, due_outputs, finish_timing, progress_line
-    from huhr_bringup.run import NODES, controller_params
+    from huhr_bringup.run import controller_params
     from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
 
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))  # the nodes still join a DDS graph
@@ -143,12 +158,7 @@ def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: d
     nodes: dict[str, Any] = {}
     feeder: Any = None
     try:
-        overrides_list = [Parameter(k, value=v) for k, v in node_params.items()]
-        for name, module in NODES.items():
-            node = _node_class(module)(namespace=ns, context=context, parameter_overrides=overrides_list,
-                                       allow_undeclared_parameters=False)
-            nodes[name] = node
-            node.start()
+        start_nodes(nodes, context, ns, node_params)
         # The bag's input topics get publishers here, as in the process replay: a node may look at the
         # graph (the mode switcher takes wall_distance only while it has a publisher).
         feeder = rclpy.create_node("huhr_replay_feeder", namespace=ns, context=context)

@@ -19,6 +19,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[3]
 FIGURES = [
     "pingpong_one_way_p50_us", "pingpong_one_way_p99_us",
+    "graph_floor_lockstep_rtf", "graph_floor_sensor_to_command_p50_us", "graph_floor_sensor_to_command_p99_us",
     "physics_rtf",
     "inprocess_rtf",
     "lockstep_rtf", "lockstep_recorded_rtf",
@@ -31,6 +32,7 @@ FIGURES = [
 ]
 RATIOS = [
     "lockstep_rtf_vs_inprocess", "lockstep_recorded_rtf_vs_inprocess", "inprocess_rtf_vs_physics",
+    "lockstep_rtf_vs_graph_floor", "realtime_sensor_to_command_p50_vs_graph_floor", "realtime_sensor_to_command_p99_vs_graph_floor",
     *[f"realtime_sensor_to_{k}_{p}_per_hop_vs_pingpong" for k in ("command", "hip_efforts", "thrust") for p in ("p50", "p99")],
 ]
 
@@ -65,6 +67,33 @@ def test_ratios_are_the_figures_over_their_floors(bench) -> None:
     assert ratios["realtime_sensor_to_thrust_p50_per_hop_vs_pingpong"]["per"] == 5
     assert ratios["realtime_sensor_to_hip_efforts_p50_per_hop_vs_pingpong"]["per"] == 4
     assert ratios["lockstep_rtf_vs_inprocess"]["to"] == "inprocess_rtf"
+    assert ratios["lockstep_rtf_vs_graph_floor"]["to"] == "graph_floor_lockstep_rtf"
+
+
+def test_the_null_graph_is_the_stacks_graph(bench) -> None:
+    """The floor's graph (graph.json) is read off the four nodes: each one's joined inputs, its
+    outputs in publish order, and its subscriptions with their QoS, /clock twice (the time source's
+    best effort one and the watchdog's raw one), the cpg's watchdog-only inputs raw."""
+    out, doc, _ = bench
+    spec = json.loads((out / "graph_floor" / "graph.json").read_text())
+    ns, nodes = spec["namespace"], spec["nodes"]
+    rel = lambda topics: [t.removeprefix(ns + "/") for t in topics]  # noqa: E731
+    assert {n: rel(v["join"]) for n, v in nodes.items()} == {
+        "mode_switcher": ["imu", "wall_distance"], "cpg": ["imu", "gait_mode"], "hip_pd": ["joint_states", "hip_targets"],
+        "allocator": ["imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"]}
+    assert {n: rel(o["topic"] for o in v["outputs"]) for n, v in nodes.items()} == {
+        "mode_switcher": ["gait_mode"], "cpg": ["hip_targets", "cpg_state"], "hip_pd": ["hip_efforts"], "allocator": ["thrust"]}
+    for name, node in nodes.items():
+        clocks = sorted((s["raw"], s["qos"]["reliability"], s["qos"]["depth"]) for s in node["subs"] if s["topic"] == "/clock")
+        assert clocks == [(False, "BEST_EFFORT", 1), (True, "RELIABLE", 10)], name
+        for s in node["subs"]:
+            if s["topic"] != "/clock":
+                assert s["qos"] == {"history": "KEEP_LAST", "reliability": "RELIABLE", "durability": "VOLATILE", "depth": 10}, (name, s)
+    raw = {rel([s["topic"]])[0] for s in nodes["cpg"]["subs"] if s["raw"] and s["topic"] != "/clock"}
+    assert raw == {"joint_states", "thrust"}
+    detail = doc["details"]["graph_floor"]
+    assert detail["subscriptions"] == {n: len(v["subs"]) for n, v in nodes.items()}
+    assert detail["lockstep_steps"] == 100 and detail["paced_steps"] == 60  # QUICK's floor_steps and floor_paced
 
 
 def test_a_nodes_own_cpu_time_is_within_its_cpu_time_with_publish(bench) -> None:
