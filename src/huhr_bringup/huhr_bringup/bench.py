@@ -278,6 +278,7 @@ def measure_graph_floor(b: Bench) -> None:
     spec_file, out = work / "graph.json", work / "drive.json"
     spec_file.write_text(json.dumps(spec, indent=1) + "\n")
     period = b.params.control.period
+    timeout = PEER_TIMEOUT_S + 2 * (b.sizes.floor_paced + b.sizes.floor_steps) * period
     peers: dict[str, subprocess.Popen] = {}
     try:
         for name in NODES:
@@ -286,7 +287,7 @@ def measure_graph_floor(b: Bench) -> None:
                                                stdout=log, stderr=subprocess.STDOUT, text=True)
         done = subprocess.run(_peer("drive", "--spec", str(spec_file), "--watched", ",".join(WATCHED), "--period", f"{period!r}",
                                     "--paced", str(b.sizes.floor_paced), "--steps", str(b.sizes.floor_steps), "--out", str(out)),
-                              env=b.env, capture_output=True, text=True, timeout=PEER_TIMEOUT_S + 2 * (b.sizes.floor_paced + b.sizes.floor_steps) * period)
+                              env=b.env, capture_output=True, text=True, timeout=timeout)
     finally:
         for p in peers.values():
             _stop(p)
