@@ -69,8 +69,9 @@ def _finite(values: Any, n: int, what: str) -> tuple[np.ndarray | None, str]:
         return None, f"{what}: not an array of numbers"
     if a.size != n:
         return None, f"{what}: expected {n} values, got {a.size}"
-    if not all(map(math.isfinite, a.tolist())):  # over Python floats: a quarter of np.isfinite(a).all() on six values
-        bad = int(np.flatnonzero(~np.isfinite(a))[0])
+    finite = np.isfinite(a)
+    if not finite.all():
+        bad = int(np.flatnonzero(~finite)[0])
         return None, f"{what}[{bad}] = {float(a[bad])!r} is not finite"
     return a, ""
 
@@ -83,7 +84,7 @@ def imu_orientation(msg: Any) -> tuple[np.ndarray | None, str]:
     q, reason = _finite([o.x, o.y, o.z, o.w], 4, "imu.orientation")
     if q is None:
         return None, reason
-    n = math.hypot(*q.tolist())  # np.linalg.norm's value, at a tenth of its cost (issue 7)
+    n = float(np.linalg.norm(q))
     if not 0.5 < n < 1.5:
         return None, f"imu.orientation: norm {n:g} is not a unit quaternion"
     return q, ""
@@ -114,25 +115,23 @@ def joint_reading(msg: Any, names: Sequence[str] = JOINT_NAMES, max_velocity: fl
 
     An empty velocity array reads as zeros (JointState allows it). A velocity beyond
     ``max_velocity`` (rad/s) is rejected: no motor turns that fast (1e6 rad/s is a fault)."""
-    in_order = list(msg.name) == list(names)  # the usual message: these joints, in this order (no lookup needed)
-    if not in_order:
-        index = {str(n): i for i, n in enumerate(msg.name)}
-        missing = [n for n in names if n not in index]
-        if missing:
-            return None, f"joint_states: no joint named {missing[0]}"
+    index = {str(n): i for i, n in enumerate(msg.name)}
+    missing = [n for n in names if n not in index]
+    if missing:
+        return None, f"joint_states: no joint named {missing[0]}"
     if len(msg.position) != len(msg.name) or (len(msg.velocity) not in (0, len(msg.name))):
         return None, f"joint_states: {len(msg.name)} names, {len(msg.position)} positions, {len(msg.velocity)} velocities"
-    order = None if in_order else [index[n] for n in names]
-    q, reason = _finite(msg.position if order is None else [msg.position[i] for i in order], len(names), "joint_states.position")
+    order = [index[n] for n in names]
+    q, reason = _finite([msg.position[i] for i in order], len(names), "joint_states.position")
     if q is None:
         return None, reason
     if len(msg.velocity):
-        dq, reason = _finite(msg.velocity if order is None else [msg.velocity[i] for i in order], len(names), "joint_states.velocity")
+        dq, reason = _finite([msg.velocity[i] for i in order], len(names), "joint_states.velocity")
         if dq is None:
             return None, reason
-        fast = [i for i, v in enumerate(dq.tolist()) if abs(v) > max_velocity]
-        if fast:
-            return None, f"joint_states.velocity of {names[fast[0]]} = {dq[fast[0]]:g} rad/s is beyond {max_velocity:g}"
+        fast = np.flatnonzero(np.abs(dq) > max_velocity)
+        if fast.size:
+            return None, f"joint_states.velocity of {names[int(fast[0])]} = {dq[fast[0]]:g} rad/s is beyond {max_velocity:g}"
     else:
         dq = np.zeros(len(names))
     return (q, dq), ""

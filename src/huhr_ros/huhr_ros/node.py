@@ -160,7 +160,7 @@ class ControllerNode(Node, metaclass=ABCMeta):
         newest time the node knows (a step queued before the silence was judged must not wait
         for a sample that is not coming, nor hold up the steps behind it)."""
         wd = self.watchdog
-        return wd is not None and (wd.is_silent(name, t) or wd.is_silent(name, wd.latest_ns))
+        return wd is not None and (name in wd.silent_at(t) or name in wd.silent_at(wd.latest_ns))
 
     def republish_last(self, pub: Any, last: Any, t_ns: int) -> bool:
         """Safe output of a node that holds its last command: ``last`` again, stamped t (nothing

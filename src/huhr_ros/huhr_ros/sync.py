@@ -215,7 +215,7 @@ class StampJoin:
             return None, True, False
         if self.silent is not None and self.silent(name, t):
             return None, True, False
-        superseded = bool(buf) and max(buf) > t
+        superseded = any(s > t for s in buf)
         if not (superseded or expired):
             return _WAIT, False, False
         best = None

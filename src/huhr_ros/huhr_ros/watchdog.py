@@ -15,7 +15,6 @@ node's safe output (huhr_ros.node); :meth:`note` follows the transitions for log
 
 from __future__ import annotations
 
-from bisect import bisect_left
 from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -83,19 +82,14 @@ class Watchdog:
         self._latest_ns = max(self._latest_ns or 0, int(t_ns))
         return back
 
-    def is_silent(self, name: str, t_ns: int) -> bool:
-        """Whether the tracked input ``name`` has no sample stamped in [t - timeout, t) (one never
-        seen before t is not judged; an untracked name is never silent). Called for each input
-        a join waits for, on every message: it looks at that input alone (issue 7)."""
-        buf = self._stamps.get(name)
-        if not buf:
-            return False
-        before = bisect_left(buf, t_ns)  # the stamps are kept sorted: buf[before - 1] is the newest before t
-        return before > 0 and t_ns - buf[before - 1] > self.timeout_ns
-
     def silent_at(self, t_ns: int) -> tuple[str, ...]:
         """The tracked inputs (required and optional) with no sample stamped in [t - timeout, t)."""
-        return tuple(name for name in self.names if self.is_silent(name, t_ns))
+        out = []
+        for name in self.names:
+            newest = next((s for s in reversed(self._stamps[name]) if s < t_ns), None)
+            if newest is not None and t_ns - newest > self.timeout_ns:  # None: not seen before t, not judged
+                out.append(name)
+        return tuple(out)
 
     @property
     def latest_ns(self) -> int:
@@ -104,7 +98,7 @@ class Watchdog:
 
     def faults_at(self, t_ns: int) -> tuple[str, ...]:
         """The required inputs silent at step t: non-empty means the safe output."""
-        return tuple(name for name in self.required if self.is_silent(name, t_ns))  # in silent_at's order: names starts with them
+        return tuple(n for n in self.silent_at(t_ns) if n in self.required)
 
     def note(self, t_ns: int, silent: tuple[str, ...]) -> Change | None:
         """Record the decision for step ``t_ns``; the transition, if it is one."""

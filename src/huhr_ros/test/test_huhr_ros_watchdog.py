@@ -117,26 +117,3 @@ def test_expire_gives_up_on_steps_that_cannot_complete() -> None:
     assert j.add("b", 38 * MS, "B") == []  # within the tolerance of 40 ms, but the exact one may still come
     [step] = j.expire_older_than(50 * MS)
     assert step.stamp_ns == 40 * MS and step.values["b"] == "B" and not step.exact
-
-
-def test_is_silent_is_silent_at_for_one_input() -> None:
-    """``is_silent`` (one input, by bisection: what the join asks on every message) answers as the
-    definition does: the newest stamp before t, more than the timeout old; never seen, not judged.
-    Random stamps, late ones and strays included, against that definition written out."""
-    import random
-
-    rng = random.Random(7)
-    for _ in range(200):
-        wd = Watchdog(["imu", "thrust"], TIMEOUT, optional=["wall_distance"])
-        for _ in range(rng.randrange(0, 30)):
-            wd.seen(rng.choice(wd.names), rng.randrange(0, 2000) * MS)
-        for t in [rng.randrange(0, 2200) * MS for _ in range(20)]:
-            expected = []
-            for name in wd.names:
-                before = [s for s in wd._stamps[name] if s < t]
-                if before and t - max(before) > TIMEOUT:
-                    expected.append(name)
-            assert [n for n in wd.names if wd.is_silent(n, t)] == expected
-            assert wd.silent_at(t) == tuple(expected)
-            assert wd.faults_at(t) == tuple(n for n in expected if n in wd.required)
-    assert not wd.is_silent("not_watched", 10**12)
