@@ -96,3 +96,29 @@ def test_the_stamp_read_from_the_cdr_bytes_is_the_deserialised_one() -> None:
     assert msgs.cdr_stamp_ns(serialize_message(Clock(clock=msgs.time_from_ns(7_000_000_001)))) == 7_000_000_001
     big_endian = bytes([0, 0, 0, 0]) + (3).to_bytes(4, "big") + (5).to_bytes(4, "big")
     assert msgs.cdr_stamp_ns(big_endian) == 3_000_000_005 and msgs.cdr_stamp_ns(b"\x00\x01\x00\x00") is None
+
+
+def test_joint_reading_takes_the_joints_by_name_in_any_order() -> None:
+    """The usual message (hip_1..hip_6 in order) and the same joints shuffled, with an extra
+    joint, give the same (q, dq); a missing joint or an absurd velocity is named."""
+    from sensor_msgs.msg import JointState
+
+    from huhr_ros.msgs import JOINT_NAMES, joint_reading
+
+    q = [0.1 * (i + 1) for i in range(6)]
+    dq = [-0.5 * (i + 1) for i in range(6)]
+    usual = JointState(name=list(JOINT_NAMES), position=q, velocity=dq)
+    order = [3, 0, 5, 1, 4, 2]
+    shuffled = JointState(name=[JOINT_NAMES[i] for i in order] + ["tail"], position=[q[i] for i in order] + [9.0],
+                          velocity=[dq[i] for i in order] + [9.0])
+    for msg in (usual, shuffled):
+        (got_q, got_dq), reason = joint_reading(msg)
+        assert reason == "" and got_q.tolist() == q and got_dq.tolist() == dq
+    (_, no_velocity), _ = joint_reading(JointState(name=list(JOINT_NAMES), position=q))
+    assert no_velocity.tolist() == [0.0] * 6
+    value, reason = joint_reading(JointState(name=list(JOINT_NAMES[:5]), position=q[:5], velocity=dq[:5]))
+    assert value is None and reason == "joint_states: no joint named hip_6"
+    value, reason = joint_reading(usual, max_velocity=2.0)
+    assert value is None and reason == "joint_states.velocity of hip_5 = -2.5 rad/s is beyond 2"
+    value, reason = joint_reading(JointState(name=list(JOINT_NAMES), position=q[:5] + [float("nan")], velocity=dq))
+    assert value is None and reason == "joint_states.position[5] = nan is not finite"
