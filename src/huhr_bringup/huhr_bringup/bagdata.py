@@ -28,7 +28,8 @@ from huhr_bringup.msgtools import header_stamp_ns
 from huhr_core.errors import HuhrError
 
 INPUTS = ("imu", "joint_states", "wall_distance")
-"""The sensor topics the controller nodes take (relative names)."""
+"""The sensor topics the controller nodes take (relative names), in the order the bridge publishes
+them each step (huhr_sim_bridge.bridge_node._publish_sensors); the replays send them so."""
 OPERATOR = ("desired_yaw",)
 """Unstamped operator topics, sent between steps."""
 OUTPUTS = ("gait_mode", "cpg_state", "hip_targets", "hip_efforts", "thrust")

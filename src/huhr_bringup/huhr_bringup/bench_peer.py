@@ -43,6 +43,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from huhr_bringup.bagdata import INPUTS
 from huhr_ros.executors import EXECUTORS, make_executor, spin
 
 PHASE_GAP_S = 1.0
@@ -205,7 +206,7 @@ def blast(prefix: str, rates: list[float], seconds: float, out: Path, timeout_s:
     return 0
 
 
-BRIDGE_TOPICS = ("/clock", "imu", "joint_states", "wall_distance", "sim/ground_truth", "sim/leg_contacts")
+BRIDGE_TOPICS = ("/clock", *INPUTS, "sim/ground_truth", "sim/leg_contacts")
 """What the bridge publishes each step, in its order (huhr_sim_bridge.bridge_node._publish_sensors)."""
 COMMANDS = ("hip_efforts", "thrust")
 """What the bridge waits for in lockstep."""
