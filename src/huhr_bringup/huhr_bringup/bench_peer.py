@@ -56,16 +56,11 @@ def _qos() -> Any:
     return qos.CONTROL
 
 
-def pong(topic: str, executor_kind: str | None) -> int:
-    """Echo TOPIC/ping on TOPIC/pong until shut down."""
+def _spin_until_shutdown(node: Any, executor_kind: str | None) -> int:
+    """Spin ``node`` on the HUHR executor until SIGINT or shutdown, then tear it down; exit code 0."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    from sensor_msgs.msg import Imu
 
-    rclpy.init()
-    node = rclpy.create_node("bench_pong")
-    pub = node.create_publisher(Imu, f"{topic}/pong", _qos())
-    node.create_subscription(Imu, f"{topic}/ping", pub.publish, _qos())
     executor = make_executor(executor_kind)
     executor.add_node(node)
     try:
@@ -77,6 +72,18 @@ def pong(topic: str, executor_kind: str | None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def pong(topic: str, executor_kind: str | None) -> int:
+    """Echo TOPIC/ping on TOPIC/pong until shut down."""
+    import rclpy
+    from sensor_msgs.msg import Imu
+
+    rclpy.init()
+    node = rclpy.create_node("bench_pong")
+    pub = node.create_publisher(Imu, f"{topic}/pong", _qos())
+    node.create_subscription(Imu, f"{topic}/ping", pub.publish, _qos())
+    return _spin_until_shutdown(node, executor_kind)
 
 
 def ping(topic: str, count: int, warmup: int, out: Path, executor_kind: str | None, timeout_s: float = 60.0) -> int:
@@ -247,7 +254,6 @@ def _step_message(topic: str) -> Any:
 def null(spec_file: Path, name: str, executor_kind: str | None) -> int:
     """Node ``name`` of the spec with nothing computed, until shut down."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException
 
     from huhr_bringup.msgtools import message_class
     from huhr_ros.msgs import set_stamp, stamp_ns
@@ -279,17 +285,7 @@ def null(spec_file: Path, name: str, executor_kind: str | None) -> int:
         topic, cls, qos = sub["topic"], message_class(sub["type"]), _qos_of(sub["qos"])
         callback = (lambda data: None) if sub["raw"] else (joined(topic) if topic in join else (lambda msg: None))
         node.create_subscription(cls, topic, callback, qos, raw=sub["raw"])
-    executor = make_executor(executor_kind)
-    executor.add_node(node)
-    try:
-        spin(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return _spin_until_shutdown(node, executor_kind)
 
 
 def drive(spec_file: Path, watched: list[str], period_s: float, paced: int, steps: int, out: Path, executor_kind: str | None,
