@@ -1,8 +1,10 @@
-"""The bare rclpy processes of ``huhr bench``: ping-pong (the DDS floor) and a message blaster
-(the recorder's load).
+"""The bare rclpy processes of ``huhr bench``: ping-pong (the DDS floor of a hop), the stack's
+graph with null nodes (the DDS floor of the whole step) and a message blaster (the recorder's load).
 
     python -m huhr_bringup.bench_peer pong --topic /bench_x
     python -m huhr_bringup.bench_peer ping --topic /bench_x --count 2000 --out ping.json
+    python -m huhr_bringup.bench_peer null --spec graph.json --node cpg        # one per node of the spec
+    python -m huhr_bringup.bench_peer drive --spec graph.json --watched gait_mode,thrust --out drive.json
     python -m huhr_bringup.bench_peer blast --prefix /bench_rec --rates 2000,10000 --seconds 2 --out blast.json
 
 ``pong`` echoes every ``sensor_msgs/Imu`` it gets on ``TOPIC/ping`` back on ``TOPIC/pong``
