@@ -44,6 +44,11 @@ MATCH_SETTLE_S = 0.5
 """``huhr topics``: wait this long after its subscriptions see every publisher, before the window
 opens (the publishers' side of the matching comes later; without it, a 1 s window once counted
 32 thrust commands against 77 IMU samples of a lockstep run)."""
+FIRST_MESSAGE_S = 3.0
+"""``huhr topics``: before the window opens, wait at most this long for a first message on every
+topic that has a publisher: one that has sent us a message has matched our subscription (the
+settle above alone once counted 103 IMU samples against 115 thrust commands on a loaded machine,
+the IMU's writer matching 0.1 s into the window). A topic silent that long is measured as it is."""
 NAMES_S = 2.0
 """``huhr yaw``: at most this long to learn the names of the nodes that got the command."""
 
@@ -220,8 +225,11 @@ def topics(window: float = 2.0) -> int:
         subs: dict[str, Any] = {}
         window_ns = [0, 0]
 
+        heard: set[str] = set()
+
         def counter(name: str):
             def on(_data: bytes, info: Any) -> None:  # counted by publication time: a late callback counts right
+                heard.add(name)
                 if window_ns[0] <= info["source_timestamp"] < window_ns[1]:
                     counts[name] += 1
             return on
@@ -237,6 +245,7 @@ def topics(window: float = 2.0) -> int:
         # longer, because a reader sees the writer before the writer has matched the reader and sends
         graph.spin_until(lambda: all(sub.get_publisher_count() >= graph.node.count_publishers(n) for n, sub in subs.items()),
                          DISCOVERY_S[1])
+        graph.spin_until(lambda: all(n in heard for n, sub in subs.items() if sub.get_publisher_count() > 0), FIRST_MESSAGE_S)
         graph.spin_for(MATCH_SETTLE_S)
         window_ns[:] = [time.time_ns(), time.time_ns() + round(window * 1e9)]
         graph.spin_for(window + DRAIN_S)
