@@ -411,7 +411,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--spec", type=Path, default=None, help="null, drive: the graph (graph_spec, JSON)")
     parser.add_argument("--node", default="", help="null: which node of the spec")
     parser.add_argument("--watched", default="", help="drive: the supervisor's topics, comma-separated (relative names)")
-    parser.add_argument("--period", type=float, default=0.02, help="drive: the control period, s")
+    parser.add_argument("--period", type=float, default=None,
+                        help="drive: the control period, s (default: control.period of the parameter file)")
     parser.add_argument("--paced", type=int, default=500, help="drive: steps one period apart (latency)")
     parser.add_argument("--steps", type=int, default=2000, help="drive: steps back to back (real-time factor)")
     args = parser.parse_args(argv)
@@ -420,6 +421,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.role == "null":
         return null(args.spec, args.node, args.executor)
     if args.role == "drive":
+        if args.period is None:
+            from huhr_core.params import load_params
+
+            args.period = load_params().control.period
         return drive(args.spec, [t for t in args.watched.split(",") if t], args.period, args.paced, args.steps, args.out, args.executor)
     if args.role == "pong":
         return pong(args.topic, args.executor)
