@@ -35,6 +35,10 @@ Fault injection: a scenario's ``faults: - {drop: imu, at: S, duration: S}`` sile
 topic (imu, joint_states or wall_distance) over [at, at + duration) of sim time. In lockstep the
 bridge then waits at most ``fault_lockstep_timeout`` for a step's commands: until the
 controllers' watchdogs trip (``safety.watchdog_timeout``) none can come, and sim time must go on.
+When a dropped sensor comes back, its first sample decides whether the controllers judge it back
+at the next step (huhr_core.silence): in lockstep the bridge waits, at most ``ACK_WAIT_S``, until
+every reader has acknowledged that sample before it sends the next ``/clock`` tick, so that the
+outcome does not depend on how DDS orders two topics.
 
 Latency. For each step the bridge notes the wall time (``time.monotonic_ns``) just before it
 publishes ``imu`` (then ``joint_states``), and the time its callback receives the first valid
@@ -62,6 +66,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
+from rclpy.duration import Duration
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -70,6 +75,7 @@ from sensor_msgs.msg import Imu, JointState, Range
 from std_srvs.srv import Trigger
 
 from huhr_core.errors import HuhrError, ParameterError
+from huhr_core.silence import ends_silence
 from huhr_msgs.msg import HipEfforts, LegContacts, ThrusterCommand
 from huhr_sim_bridge import convert
 from huhr_sim_bridge.hold import CommandHold
@@ -81,6 +87,8 @@ SETTLE_S = 0.3
 """Wall seconds of extra discovery after the controller is first seen (lockstep start)."""
 EXIT_LINGER_S = 0.3
 """Wall seconds spent spinning after the last message, so that it is delivered before exit."""
+ACK_WAIT_S = 5.0
+"""Wall seconds to wait for the readers' acknowledgement of a sensor sample that ends a silence."""
 TIMING_WINDOW = 2000
 """Steps kept for the step-time and latency percentiles on /diagnostics."""
 LATENCY_PENDING = 256
@@ -339,6 +347,9 @@ class SimBridge(Node):
         self.sim = HuhrSim.from_scenario(params, scenario, seed=cfg.seed, current=cfg.current)
         self.scenario = scenario
         self.hold = CommandHold(params)
+        self._watchdog_timeout_ns = round(params.safety.watchdog_timeout * 1e9)
+        self._last_sample_ns: dict[str, int] = {}
+        """Sensor topic -> stamp of its last published sample (for ends_silence)."""
         self._pause_at_ns = round(cfg.pause_at * 1e9) if cfg.pause_at >= 0 else None
         self._runtime_ranges = runtime_ranges()
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -454,6 +465,7 @@ class SimBridge(Node):
 
     def _srv_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.sim.reset(seed=self.cfg.seed)
+        self._last_sample_ns.clear()
         self.sim.apply_disturbance(np.zeros(3), np.zeros(3))
         self._k = 0
         self._in_flight.clear()  # the stamps start over
@@ -495,17 +507,30 @@ class SimBridge(Node):
         imu = convert.imu_msg(sim.imu(), stamp)
         self._note_publish()
         if not (faults and self.scenario.dropped("imu", t)):
-            self._pub_imu.publish(imu)
+            self._publish_sample("imu", self._pub_imu, imu)
         if not (faults and self.scenario.dropped("joint_states", t)):
-            self._pub_joints.publish(convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts))
+            joints = convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts)
+            self._publish_sample("joint_states", self._pub_joints, joints)
         reading = sim.wall_distance()  # read (and its noise drawn) even when dropped: the noise stream is that of a run without it
         if not (faults and self.scenario.dropped("wall_distance", t)):
-            self._pub_range.publish(convert.range_msg(reading, stamp))
+            self._publish_sample("wall_distance", self._pub_range, convert.range_msg(reading, stamp))
         # evaluation only, noise-free (no draw from the noise generator): built only when someone listens
         if self._pub_truth.get_subscription_count():
             self._pub_truth.publish(convert.odometry_msg(sim.ground_truth(), stamp))
         if self._pub_contacts.get_subscription_count():
             self._pub_contacts.publish(convert.leg_contacts_msg(sim.leg_contacts(), stamp))
+
+    def _publish_sample(self, topic: str, pub: Any, msg: Any) -> None:
+        """Publish one sensor sample of step t_k. In lockstep, a sample that ends a silence the
+        controllers' watchdogs see (huhr_core.silence) is acknowledged by every reader before
+        the bridge goes on, so it is in every node before the next /clock tick."""
+        previous = self._last_sample_ns.get(topic)
+        self._last_sample_ns[topic] = self.t_ns
+        pub.publish(msg)
+        if self.lockstep and ends_silence(previous, self.t_ns, self._period_ns, self._watchdog_timeout_ns):
+            if not pub.wait_for_all_acked(Duration(seconds=ACK_WAIT_S)):
+                self.get_logger().warning(f"{topic} at t = {self.t_ns / 1e9:.9g} s, back after a silence: not acknowledged "
+                                          f"by every reader within {ACK_WAIT_S:g} s")
 
     def _note_publish(self) -> None:
         """Step k's sensors go out now: remember when, to match its commands (_note_receipt)."""
