@@ -110,13 +110,17 @@ def test_imu_dropout_freezes_holds_the_wall_and_climbs_on(dropout: Path) -> None
 
 
 @pytest.mark.parametrize("mode", [(), ("--in-process",)], ids=["processes", "in_process"])
-def test_the_dropout_bag_replays_bit_for_bit(dropout: Path, mode: tuple[str, ...], tmp_path: Path) -> None:
-    """CI on a fault bag: the IMU dropout's steps have /clock ticks and no IMU; the replay sends the
-    ticks too, so the nodes' watchdogs trip at the same steps and every safe output comes back."""
-    proc = _huhr("replay", str(dropout), "--out", str(tmp_path), *mode, timeout=300)
+def test_the_dropout_bag_replays_bit_for_bit_on_the_machine_that_recorded_it(dropout: Path, mode: tuple[str, ...],
+                                                                             tmp_path: Path) -> None:
+    """CI on a fault bag, recorded and replayed here (so --exact holds): the IMU dropout's steps
+    have /clock ticks and no IMU; the replay sends the ticks too, so the nodes' watchdogs trip at
+    the same steps and every safe output comes back. Where a sensor comes back, the bridge and the
+    replay both wait for its acknowledgement before the next tick (huhr_core.silence), so the step
+    after it is decided the same way in the run and in the replay, whatever DDS's timing."""
+    proc = _huhr("replay", str(dropout), "--out", str(tmp_path), "--exact", *mode, timeout=300)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     summary = json.loads((tmp_path / "replay.json").read_text())
-    assert summary["ok"] and summary["tolerance"] == 0.0 and summary["timeouts_s"] == []
+    assert summary["ok"] and summary["comparison"] == "exact" and summary["timeouts_s"] == []
     assert summary["steps"] == round(load_scenario("sensor_dropout").duration * 1e9 / PERIOD_NS) + 1  # the ticks of the dropout too
     hip = summary["topics"]["hip_targets"]
     assert hip["expected"] == hip["actual"] >= summary["steps"] - round(load_params().safety.watchdog_timeout * 1e9 / PERIOD_NS)

@@ -1,7 +1,7 @@
 """``huhr golden``: the golden bags that ``huhr replay`` checks the controller against.
 
-    huhr golden list                      # names, sim durations, sizes
-    huhr golden check [NAME ...]          # replay each one; exit 1 if any output differs
+    huhr golden list                      # names, sim durations, sizes, the closest decision edge
+    huhr golden check [NAME ...]          # replay each one (portable; --exact); exit 1 if any differs
     huhr golden regenerate [NAME ...]     # re-record them after an intended behaviour change
 
 The golden set is every directory of ``bags/golden/`` (``--dir``) holding a ``scenario.yaml``:
@@ -21,6 +21,13 @@ nodes, the recorder), compares the new bag with the old one topic by topic and f
 (sensors and outputs: a change of the controller changes the trajectory, so the sensors differ
 too), prints what changed, by how much and from when, and then replaces the bag and
 params.yaml. Commit the result together with the change that caused it.
+
+``list`` also prints how close each bag comes to the edge of a discrete decision
+(huhr_bringup.edges): the smallest margin of a computed input (a stance flag's v_i, c2, the
+pitch rise, a leg's plane, a thruster's limit) over the run. A margin near rounding noise
+(below 1e-9) means that another CPU may take the other branch there; such a bag is fragile and
+is better re-cut (another duration or start). The recorded range against D is shown too, but
+its bits are the same on any CPU.
 """
 
 from __future__ import annotations
@@ -142,10 +149,13 @@ def regenerate(root: Path, names: list[str], params_file: str | None = None) -> 
     return 0
 
 
-def check(root: Path, names: list[str], tolerance: float = 0.0) -> int:
-    """Replay each golden bag; 0 if every one is equal within the tolerance, else 1."""
+def check(root: Path, names: list[str], tolerance: Any = None) -> int:
+    """Replay each golden bag; 0 if every one is equal within the tolerance (default: the portable
+    one of huhr_bringup.compare), else 1."""
+    from huhr_bringup.compare import PORTABLE
     from huhr_bringup.replay import run_replay
 
+    tolerance = PORTABLE if tolerance is None else tolerance
     failed = []
     for name in names:
         if run_replay(str(root / name), tolerance) != 0:
@@ -154,16 +164,35 @@ def check(root: Path, names: list[str], tolerance: float = 0.0) -> int:
     return 1 if failed else 0
 
 
-def list_bags(root: Path) -> int:
+def closest_edges(bag: Path, scenario: Any, params: Any) -> list[Any]:
+    """The closest edge of each discrete decision in a recorded run (huhr_bringup.edges)."""
+    from huhr_bringup.bagdata import read_run
+    from huhr_bringup.edges import Edges
+
+    return Edges(read_run(bag), params, scenario.pitches).closest()
+
+
+def list_bags(root: Path, params_file: str | None = None) -> int:
+    from huhr_bringup.edges import NOISE
+    from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
 
+    params = load_params(params_file)
     total = 0
     for name in golden_names(root):
         s = load_scenario(str(root / name / "scenario.yaml"))
         size = bag_bytes(root / name / "bag")
         total += size
-        state = _mb(size) if size else "no bag yet: run `huhr golden regenerate`"
-        print(f"  {name:12s} {s.duration:6.1f} s  {state}")
+        if not size:
+            print(f"  {name:12s} {s.duration:6.1f} s  no bag yet: run `huhr golden regenerate`")
+            continue
+        edges = closest_edges(root / name / "bag", s, params)
+        computed = [e for e in edges if e.computed]
+        print(f"  {name:12s} {s.duration:6.1f} s  {_mb(size)}  closest edge: "
+              + (f"{computed[0].margin:.2g}" + (" (WITHIN ROUNDING NOISE: fragile on another CPU)" if computed[0].margin < NOISE else "")
+                 if computed else "none"))
+        for e in edges:
+            print(f"      {e.text()}")
     print(f"  {'total':12s} {'':8s} {_mb(total)} (budget {_mb(BUDGET_BYTES)})")
     return 0
 
@@ -171,10 +200,12 @@ def list_bags(root: Path) -> int:
 def _cmd(args: argparse.Namespace) -> int:
     root = Path(args.dir)
     if args.action == "list":
-        return list_bags(root)
+        return list_bags(root, args.params)
     names = golden_names(root, args.names)
     if args.action == "check":
-        return check(root, names, args.tolerance)
+        from huhr_bringup.replay import tolerance_of
+
+        return check(root, names, tolerance_of(args))
     return regenerate(root, names, args.params)
 
 
@@ -185,6 +216,8 @@ def add_parser(sub: Any) -> None:
     g.add_argument("action", choices=("list", "check", "regenerate"))
     g.add_argument("names", nargs="*", help="golden bags (default: all)")
     g.add_argument("--dir", default=str(DEFAULT_DIR), help="the golden directory (default: bags/golden, from the repository root)")
-    g.add_argument("--params", default=None, help="regenerate: parameter file (default: the installed one)")
-    g.add_argument("--tolerance", type=float, default=0.0, help="check: max |difference| allowed")
+    g.add_argument("--params", default=None, help="list, regenerate: parameter file (default: the installed one)")
+    from huhr_bringup.replay import add_comparison_options
+
+    add_comparison_options(g)
     g.set_defaults(func=_cmd)

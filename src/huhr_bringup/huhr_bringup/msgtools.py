@@ -74,6 +74,28 @@ def flatten(msg: Any, prefix: str = "") -> dict[str, Any]:
     return out
 
 
+FLOAT_TYPES = ("double", "float", "float64", "float32")
+"""rosidl type names of floating-point fields (get_fields_and_field_types)."""
+
+
+def field_kinds(msg: Any, prefix: str = "") -> dict[str, str]:
+    """The paths of :func:`flatten` -> ``"continuous"`` for floating-point fields (and arrays of
+    them), ``"discrete"`` for everything else: booleans, integers, bytes and strings."""
+    out: dict[str, str] = {}
+    for name, typename in type(msg).get_fields_and_field_types().items():
+        value = getattr(msg, name)
+        path = f"{prefix}{name}"
+        if is_message(value):
+            out.update(field_kinds(value, f"{path}."))
+        elif isinstance(value, (list, tuple)) and value and is_message(value[0]):
+            for i, item in enumerate(value):
+                out.update(field_kinds(item, f"{path}[{i}]."))
+        else:
+            base = typename.split("<")[-1].split("[")[0].rstrip(">").split("/")[-1]
+            out[path] = "continuous" if base in FLOAT_TYPES else "discrete"
+    return out
+
+
 def _scalar_text(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"

@@ -1,7 +1,7 @@
 """``huhr replay BAG``: the controller nodes, fresh, on the sensor stream of a recorded run.
 
-    huhr replay bags/golden/climb                       # exact: every output as recorded
-    huhr replay bags/runs/paper --tolerance 1e-9 --out /tmp/replay
+    huhr replay bags/golden/climb                       # portable: machine noise passes, a change does not
+    huhr replay bags/runs/paper --exact --out /tmp/replay   # bit for bit: on the machine that recorded it
     huhr replay bags/golden/floor --set hip_motor.kp=11.0   # what a gain change does
     huhr replay bags/golden/climb --in-process           # the same nodes in one process, no DDS (fast CI)
 
@@ -16,8 +16,20 @@
    recorder logged at sim time t_k is sent after step k's outputs and before step k+1's inputs,
    where the run's supervisor (``huhr run``, with the bridge paused) sent it.
 4. Compares what the nodes published with the bag, topic by topic and field by field
-   (huhr_bringup.compare), prints the table of max |difference|, and exits 1 when a difference
-   passes ``--tolerance`` (default 0: bit for bit) or a message is missing or extra.
+   (huhr_bringup.compare), prints the table of max |difference| and max ULP distance per field,
+   and exits 1 when a difference passes its bound or a message is missing or extra. The default
+   comparison is *portable*: continuous fields within ``--atol`` + ``--rtol`` x the field's scale
+   (1e-9 + 1e-9 x scale, sized from the drift between CPUs), discrete fields (flags, modes,
+   indices, counts, stamps) exactly. ``--exact`` compares every field bit for bit, which holds
+   only on the machine (and CPU features) that recorded the bag. The output says which it used.
+   When the first difference is a discrete decision, its first line names the decision and how
+   far its input was from the threshold (huhr_bringup.edges): a flip within rounding noise is
+   this CPU's last bits, not a change of behaviour.
+
+A sensor that comes back after a dropout: before the next step's ``/clock`` tick the replay
+waits until every node has acknowledged the returning sample (reliable QoS), so that each node
+judges the input back at the next step whatever the order in which DDS delivers two topics.
+The sim bridge does the same in lockstep, so a run and its replay agree by construction.
 
 What the replay needs besides the bag:
 
@@ -53,7 +65,7 @@ from typing import Any
 import yaml
 
 from huhr_bringup.bagdata import INPUTS, OPERATOR, OUTPUTS, RunBag, decode, read_run
-from huhr_bringup.compare import TopicDiff, compare_topic, failures, table
+from huhr_bringup.compare import EXACT, PORTABLE, Tolerance, TopicDiff, compare_topic, failures, first_difference, table
 from huhr_core.errors import HuhrError
 
 STEP_TIMEOUT_S = 10.0
@@ -86,8 +98,8 @@ class ReplayResult:
     problems: list[str] = field(default_factory=list)
     """Nodes that died, operator commands that were not confirmed."""
 
-    def ok(self, tolerance: float) -> bool:
-        return not self.problems and all(d.ok(tolerance) for d in self.diffs)
+    def ok(self) -> bool:
+        return not self.problems and all(d.ok() for d in self.diffs)
 
     @property
     def speed(self) -> float:
@@ -217,8 +229,18 @@ def _operator_schedule(run: RunBag, steps: list[int]) -> dict[int, list[tuple[st
     return out
 
 
+def returning(run: RunBag, topic: str, period_ns: int, timeout_ns: int) -> set[int]:
+    """The stamps of ``topic``'s samples that end a silence the nodes' watchdogs see
+    (huhr_core.silence.ends_silence): the replay waits for their acknowledgement."""
+    from huhr_core.silence import ends_silence
+
+    stamps = sorted(run.stepped.get(topic, {}))
+    return {s for prev, s in zip([None, *stamps[:-1]], stamps) if ends_silence(prev, s, period_ns, timeout_ns)}
+
+
 def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any], logs: Path,
-           step_timeout: float = STEP_TIMEOUT_S, progress: bool = True, in_process: bool = False) -> ReplayResult:
+           step_timeout: float = STEP_TIMEOUT_S, progress: bool = True, in_process: bool = False,
+           tolerance: Tolerance = PORTABLE) -> ReplayResult:
     """Run the four nodes on the bag's inputs and compare their outputs with the bag's: as
     processes over DDS, or (``in_process``) in this process without DDS (huhr_bringup.replay_inprocess)."""
     if in_process:
@@ -226,7 +248,7 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
 
         result = ReplayResult(diffs=[], steps=len(run.steps), sim_s=0.0, wall_s=0.0)
         received = replay_in_process(run, params_file, scenario, overrides, result, MAX_TIMEOUTS, progress)
-        result.diffs = _diffs(run, received)
+        result.diffs = _diffs(run, received, tolerance)
         return result
     from rclpy.duration import Duration
     from rclpy.serialization import deserialize_message, serialize_message
@@ -235,6 +257,7 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
     from huhr_bringup.msgtools import message_class
     from huhr_bringup.run import INPUTS as NODE_INPUTS
     from huhr_bringup.run import NODES, START_TIMEOUT, RunError, connected, start_controllers
+    from huhr_core.params import load_params
     from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
     from huhr_ros.processes import DiagnosticsWatch, Graph
 
@@ -290,12 +313,19 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
                                      for n in dead()))
         graph.spin_for(1.0)  # the nodes' side of the discovery
         schedule = _operator_schedule(run, steps)
+        timeout_ns = round(load_params(params_file, overrides=overrides).safety.watchdog_timeout * 1e9)
+        period_ns = steps[1] - steps[0] if len(steps) > 1 else 0
+        back = {t: returning(run, t, period_ns, timeout_ns) for t in inputs}
         started = last_print = time.monotonic()
         for i, stamp in enumerate(steps):
             clock_pub.publish(run.clock.get(stamp) or serialize_message(Clock(clock=time_from_ns(stamp))))
             for t in inputs:
                 if stamp in run.stepped[t]:
                     pubs[t].publish(run.stepped[t][stamp])
+            for t in inputs:  # a sensor back from a dropout: in every node before the next tick
+                if stamp in back[t] and not pubs[t].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S)):
+                    result.problems.append(f"{t} at t = {stamp / 1e9:.2f} s: not acknowledged by every node within "
+                                           f"{CONFIRM_TIMEOUT_S:g} s")
             sensed, want = run.sensed(stamp), due_outputs(run, stamp, outputs)
             # A dropout tick waits at most DROPOUT_WAIT_S, so that the ticks go out no faster than the nodes act.
             done = graph.spin_until(lambda w=want, s=stamp: all(s in raw[t] for t in w) or bool(dead()),
@@ -329,16 +359,36 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
         graph.close()
     received = {t: {s: deserialize_message(data, message_class(f"huhr_msgs/msg/{_OUTPUT_TYPES[t]}")) for s, data in raw[t].items()}
                 for t in OUTPUTS}
-    result.diffs = _diffs(run, received)
+    result.diffs = _diffs(run, received, tolerance)
     for t, n in extra_copies.items():
         result.problems.append(f"{t}: {n} messages published twice for the same stamp")
     return result
 
 
-def _diffs(run: RunBag, received: dict[str, dict[int, Any]]) -> list[TopicDiff]:
+def _diffs(run: RunBag, received: dict[str, dict[int, Any]], tolerance: Tolerance) -> list[TopicDiff]:
     """Field-by-field differences of each output topic the bag has, against what the nodes published."""
-    return [compare_topic(t, {s: decode(run, t, data) for s, data in run.stepped[t].items()}, received[t])
+    return [compare_topic(t, {s: decode(run, t, data) for s, data in run.stepped[t].items()}, received[t], tolerance)
             for t in OUTPUTS if t in run.stepped]
+
+
+def first_line(run: RunBag, diffs: list[TopicDiff], params: Any, scenario: str, use_range: bool) -> str | None:
+    """What to say first about a replay that differs: the earliest difference, and when it is a
+    discrete field, the decision behind it with its margin (huhr_bringup.edges)."""
+    from huhr_bringup.edges import Edges, explain
+    from huhr_core.scenario import load_scenario
+
+    first = first_difference(diffs)
+    if first is None:
+        return None
+    stamp, d, f = first
+    topic, t = d.topic, f"t = {stamp / 1e9:.2f} s"
+    if f is None:
+        return f"first difference: {topic} has a message missing or extra at {t}"
+    name = f"{topic}.{f.name}" + (f"[{f.first_index}]" if f.first_index is not None else "")
+    if f.kind != "discrete":
+        return f"first difference: {name} at {t}, beyond its bound {f.bound:.3g} (max |diff| {f.max_abs:.3g})"
+    edges = Edges(run, params, load_scenario(scenario).pitches, use_range)
+    return explain(edges.for_field(topic, f.name, f.first_index, stamp), name, stamp)
 
 
 _OUTPUT_TYPES = {"gait_mode": "GaitMode", "cpg_state": "CpgState", "hip_targets": "HipTargets", "hip_efforts": "HipEfforts",
@@ -354,7 +404,7 @@ def _reported_yaw(watch: Any) -> float | None:
 
 # --- the command ---------------------------------------------------------------------------------
 
-def _check_tolerance(text: str) -> float:
+def _check_nonnegative(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
@@ -364,9 +414,9 @@ def _check_tolerance(text: str) -> float:
     return value
 
 
-def run_replay(bag: str, tolerance: float = 0.0, out: str | None = None, scenario: str | None = None, params: str | None = None,
-               overrides: list[str] | None = None, namespace: str | None = None, step_timeout: float = STEP_TIMEOUT_S,
-               in_process: bool = False) -> int:
+def run_replay(bag: str, tolerance: Tolerance = PORTABLE, out: str | None = None, scenario: str | None = None,
+               params: str | None = None, overrides: list[str] | None = None, namespace: str | None = None,
+               step_timeout: float = STEP_TIMEOUT_S, in_process: bool = False) -> int:
     """``huhr replay``: prints the table and returns the exit code (0 or 1); raises HuhrError (exit 2)."""
     run = read_run(bag, namespace)
     scen = scenario_file(run, scenario)
@@ -377,42 +427,73 @@ def run_replay(bag: str, tolerance: float = 0.0, out: str | None = None, scenari
         raise ReplayError(f"{run.path}: no steps to replay")
     missing = [t for t in OUTPUTS if t not in run.stepped]
     out_dir = Path(out) if out else Path(tempfile.mkdtemp(prefix="huhr_replay_"))
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReplayError(f"--out {out_dir}: cannot create it ({exc.strerror})") from None
     print(f"huhr replay: {run.path} ({len(run.steps)} steps to t = {run.steps[-1] / 1e9:g} s, "
           f"{len(run.operator)} operator commands), scenario {scen}, params {params_file}"
           + (f", set {', '.join(f'{k}={v!r}' for k, v in values.items())}" if values else "")
           + (", nodes in this process (no DDS)" if in_process else ""), flush=True)
+    print(f"  comparison: {tolerance.describe()}")
     for note in notes:
         print(f"  note: {note}")
     if missing:
         print(f"  note: the bag has no {', '.join(missing)}: not compared")
-    result = replay(run, params_file, scen, values, out_dir / "logs", step_timeout, in_process=in_process)
-    text = table(result.diffs, tolerance)
-    print(text)
+    result = replay(run, params_file, scen, values, out_dir / "logs", step_timeout, in_process=in_process, tolerance=tolerance)
+    text = table(result.diffs)
+    lead = first_line(run, result.diffs, used, scen, "wall_distance" in run.stepped and bool(run.stepped["wall_distance"]))
+    if lead is not None:
+        print(f"replay: {lead}", flush=True)
+    print(text if lead is None else table(result.diffs, only_changed=True))
     print(f"  {result.steps} steps, {result.sim_s:.2f} s of sim in {result.wall_s:.1f} s wall ({result.speed:.2f}x real time)")
     (out_dir / "replay.txt").write_text(text + "\n")
     summary = {
-        "bag": str(run.path), "scenario": scen, "params_file": params_file, "overrides": values, "tolerance": tolerance,
+        "bag": str(run.path), "scenario": scen, "params_file": params_file, "overrides": values,
+        "comparison": "exact" if tolerance.exact else "portable", "tolerance": tolerance.as_dict(), "first_difference": lead,
         "in_process": in_process, "steps": result.steps, "sim_s": result.sim_s, "wall_s": result.wall_s, "speed": result.speed,
-        "ok": result.ok(tolerance), "problems": result.problems, "timeouts_s": [s / 1e9 for s in result.timeouts],
+        "ok": result.ok(), "problems": result.problems, "timeouts_s": [s / 1e9 for s in result.timeouts],
         "topics": {d.topic: {"expected": d.expected, "actual": d.actual, "missing": len(d.missing), "extra": len(d.extra),
-                             "max_abs": {f.name: f.max_abs for f in d.fields}} for d in result.diffs},
+                             "max_abs": {f.name: f.max_abs for f in d.fields}, "max_ulp": {f.name: f.max_ulp for f in d.fields},
+                             "bound": {f.name: f.bound for f in d.fields}, "kind": {f.name: f.kind for f in d.fields},
+                             "beyond": [f.name for f in d.beyond()]}
+                   for d in result.diffs},
     }
     (out_dir / "replay.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    bad = failures(result.diffs, tolerance) + result.problems
+    bad = failures(result.diffs) + result.problems
     if bad:
-        print(f"replay: FAIL beyond tolerance {tolerance:g}: " + "; ".join(bad), file=sys.stderr)
+        print(f"replay: FAIL ({'exact' if tolerance.exact else 'portable'} comparison): "
+              + "; ".join(([lead] if lead else []) + bad), file=sys.stderr)
         print(f"  logs and replay.json in {out_dir}", file=sys.stderr)
         return 1
-    print(f"replay: OK: every output of {len(result.diffs)} topics within {tolerance:g} of the bag"
-          + (" (bit for bit)" if tolerance == 0 else ""))
+    worst = max((f.max_abs / f.bound for d in result.diffs for f in d.fields if f.bound > 0), default=0.0)
+    print(f"replay: OK: every output of {len(result.diffs)} topics "
+          + ("bit for bit (on this machine)" if tolerance.exact else
+             f"within the portable bounds (the largest difference is {worst:.2g} of its bound"
+             + ("; bit for bit here" if all(f.max_abs == 0 for d in result.diffs for f in d.fields) else "") + ")"))
     if not out:
         shutil.rmtree(out_dir, ignore_errors=True)
     return 0
 
 
+def tolerance_of(args: argparse.Namespace) -> Tolerance:
+    """``--exact``, or the portable tolerance with ``--atol`` / ``--rtol``."""
+    return EXACT if args.exact else Tolerance(args.atol, args.rtol)
+
+
+def add_comparison_options(p: argparse.ArgumentParser) -> None:
+    """``--exact``, ``--atol`` and ``--rtol``: shared by ``huhr replay`` and ``huhr golden check``."""
+    p.add_argument("--exact", action="store_true",
+                   help="compare every field bit for bit (holds only on the machine and CPU features that recorded the bag)")
+    p.add_argument("--atol", type=_check_nonnegative, default=PORTABLE.atol,
+                   help=f"portable comparison: absolute part of a continuous field's bound (default {PORTABLE.atol:g})")
+    p.add_argument("--rtol", type=_check_nonnegative, default=PORTABLE.rtol,
+                   help=f"portable comparison: part relative to the field's largest |value| (default {PORTABLE.rtol:g})")
+
+
 def _cmd(args: argparse.Namespace) -> int:
-    return run_replay(args.bag, args.tolerance, args.out, args.scenario, args.params, args.set, args.namespace, args.step_timeout,
-                      args.in_process)
+    return run_replay(args.bag, tolerance_of(args), args.out, args.scenario, args.params, args.set, args.namespace,
+                      args.step_timeout, args.in_process)
 
 
 def add_parser(sub: Any) -> None:
@@ -420,7 +501,7 @@ def add_parser(sub: Any) -> None:
     r = sub.add_parser("replay", help="replay a bag's sensors to fresh controller nodes and compare their outputs with it",
                        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     r.add_argument("bag", help="bag directory (metadata.yaml + .mcap), or a run directory with bag/")
-    r.add_argument("--tolerance", type=_check_tolerance, default=0.0, help="max |difference| allowed per field (default 0: exact)")
+    add_comparison_options(r)
     r.add_argument("--out", default=None, help="keep logs/, replay.txt and replay.json here (default: a temporary directory, "
                                                "kept only on failure)")
     r.add_argument("--scenario", default=None, help="scenario name or file (default: scenario.yaml beside the bag)")

@@ -40,6 +40,8 @@ class PitchChangeDetector:
         self.rise = rise
         self.window = window
         self._samples: deque[tuple[float, float]] = deque()
+        self.excess = -math.inf
+        """rad: the last sample's rise above the window's lowest pitch, less ``rise`` (c1 when > 0)."""
 
     def update(self, t: float, pitch: float) -> bool:
         """Add a sample; return c1."""
@@ -51,4 +53,5 @@ class PitchChangeDetector:
         while self._samples and self._samples[0][0] < t - self.window:
             self._samples.popleft()
         low = min(p for _, p in self._samples)
+        self.excess = pitch - low - self.rise
         return pitch - low > self.rise

@@ -19,7 +19,7 @@ from huhr_ros.processes import DiagnosticsWatch, Graph, NodeProcess
 PERIOD_NS = round(load_params().control.period * 1e9)
 """ns: the parameter file's control.period, the step of every test stack."""
 
-__all__ = ["DiagnosticsWatch", "Graph", "NodeProcess", "ros_test_env", "unique_namespace"]
+__all__ = ["DiagnosticsWatch", "Graph", "NodeProcess", "older_cpu_env", "ros_test_env", "unique_namespace"]
 
 
 def ros_test_env() -> dict[str, str]:
@@ -27,6 +27,31 @@ def ros_test_env() -> dict[str, str]:
     os.environ["ROS_DOMAIN_ID"] = os.environ.get("ROS_DOMAIN_ID") or str(random.randint(1, 100))
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     return dict(os.environ)
+
+
+OPENBLAS_OLDER = {"X86_V4": "Haswell", "AVX512F": "Haswell", "X86_V3": "Sandybridge", "AVX2": "Sandybridge",
+                  "X86_V2": "Nehalem", "ASIMD": "ARMV8", "NEON": "ARMV8"}
+"""numpy's highest CPU feature here -> an OpenBLAS core type one generation below it."""
+
+
+def older_cpu_env(base: dict[str, str] | None = None) -> dict[str, str]:
+    """``base`` (default: :func:`ros_test_env`) with numpy and OpenBLAS steered to an older CPU
+    than this one, whatever this one is (shared/notes/portability.md): every SIMD target that
+    numpy dispatches to at run time is disabled (``NPY_DISABLE_CPU_FEATURES``), so numpy runs on
+    its compiled baseline, and OpenBLAS takes the kernels of the generation below the highest
+    feature found (``OPENBLAS_CORETYPE``). A process run with it computes the last bits as an
+    older machine would; disabling a feature the CPU lacks does nothing."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    env = dict(ros_test_env() if base is None else base)
+    dispatched = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+    if dispatched:
+        env["NPY_DISABLE_CPU_FEATURES"] = " ".join(dispatched)
+    for feature, core in OPENBLAS_OLDER.items():
+        if __cpu_features__.get(feature):
+            env["OPENBLAS_CORETYPE"] = core
+            break
+    return env
 
 
 def unique_namespace(tag: str) -> str:
