@@ -3,8 +3,8 @@ sensors step by step, publish what the recorded run's nodes published, within th
 bounds of huhr_bringup.compare, on this machine's CPU and on an emulated older one: as processes
 over DDS, and (``--in-process``) in the replay's own process without DDS. The discrete fields
 (flags, modes, indices, counts) are equal exactly. Bit for bit (``--exact``) is a claim about the
-machine that recorded a bag: a bag recorded here under one CPU's features replays under the
-other's within the bounds, and bit for bit under its own.
+machine that recorded a bag: a bag recorded here under another set of CPU features replays under
+this one within the bounds, and bit for bit under its own.
 
 A changed gain is caught: with hip_motor.kp 10 % higher the replay exits 1 and names
 hip_efforts.effort, at a million times its bound, while the outputs upstream of the PD stay
@@ -28,7 +28,7 @@ import pytest
 
 from huhr_bringup.bagdata import OUTPUTS, read_run
 from huhr_bringup.golden import BUDGET_BYTES, bag_bytes
-from huhr_ros.testing import older_cpu_env, ros_test_env
+from huhr_ros.testing import older_cpu_env, other_cpu_env, ros_test_env
 
 GOLDEN = Path(__file__).resolve().parents[1] / "bags" / "golden"
 NAMES = sorted(d.name for d in GOLDEN.iterdir() if (d / "scenario.yaml").is_file()) if GOLDEN.is_dir() else []
@@ -180,18 +180,28 @@ duration: 3.0
 
 
 @pytest.fixture(scope="module")
-def older_cpu_bag(tmp_path_factory) -> Path:
-    """A short run recorded by ``huhr run`` with every process on the emulated older CPU."""
+def other_cpu() -> dict[str, str]:
+    """The environment of another CPU feature set than this process's (huhr_ros.testing)."""
+    env = other_cpu_env()
+    if env is None:
+        pytest.skip("this CPU offers numpy no SIMD target beyond its baseline: there is no other feature set to record under")
+    return env
+
+
+@pytest.fixture(scope="module")
+def other_cpu_bag(tmp_path_factory, other_cpu: dict[str, str]) -> Path:
+    """A short run recorded by ``huhr run`` with every process on the other CPU feature set."""
     d = tmp_path_factory.mktemp("cross_cpu")
     (d / "cross_cpu.yaml").write_text(CROSS_CPU)
-    proc = _huhr("run", "--scenario", str(d / "cross_cpu.yaml"), "--out", str(d / "run"), "--no-report", env=older_cpu_env())
+    proc = _huhr("run", "--scenario", str(d / "cross_cpu.yaml"), "--out", str(d / "run"), "--no-report", env=other_cpu)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     return d / "run"
 
 
 @pytest.mark.parametrize("mode", sorted(MODES))
-def test_a_bag_recorded_under_an_older_cpu_replays_here_within_the_bounds(older_cpu_bag: Path, mode: str, tmp_path: Path) -> None:
-    proc = _huhr("replay", str(older_cpu_bag), "--out", str(tmp_path), *MODES[mode])
+def test_a_bag_recorded_under_other_cpu_features_replays_here_within_the_bounds(other_cpu_bag: Path, mode: str,
+                                                                                 tmp_path: Path) -> None:
+    proc = _huhr("replay", str(other_cpu_bag), "--out", str(tmp_path), *MODES[mode])
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     summary = json.loads((tmp_path / "replay.json").read_text())
     fields = _fields(summary)
@@ -200,12 +210,13 @@ def test_a_bag_recorded_under_an_older_cpu_replays_here_within_the_bounds(older_
     moved = [(topic, name, d) for topic, name, kind, d, _ in fields if kind != "discrete" and d > 0.0]
     assert moved, "the emulated CPU changed no bit: the test would prove nothing"
     assert all(d <= 1e-3 * b for _, _, _, d, b in fields if b > 0)  # the drift: at most a thousandth of the bounds
-    print(f"\nolder CPU -> native ({mode}): {len(moved)} fields differ, the largest by {max(d for *_, d in moved):.2g}")
+    print(f"\nother CPU features -> these ({mode}): {len(moved)} fields differ, the largest by {max(d for *_, d in moved):.2g}")
 
 
-def test_the_same_bag_replays_bit_for_bit_under_the_cpu_that_recorded_it(older_cpu_bag: Path, tmp_path: Path) -> None:
+def test_the_same_bag_replays_bit_for_bit_under_the_cpu_that_recorded_it(other_cpu_bag: Path, other_cpu: dict[str, str],
+                                                                          tmp_path: Path) -> None:
     """``--exact`` holds for one machine and one set of CPU features: those of the recording."""
-    proc = _huhr("replay", str(older_cpu_bag), "--exact", "--in-process", "--out", str(tmp_path), env=older_cpu_env())
+    proc = _huhr("replay", str(other_cpu_bag), "--exact", "--in-process", "--out", str(tmp_path), env=other_cpu)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
     summary = json.loads((tmp_path / "replay.json").read_text())
     assert summary["ok"] and summary["comparison"] == "exact"

@@ -19,7 +19,7 @@ from huhr_ros.processes import DiagnosticsWatch, Graph, NodeProcess
 PERIOD_NS = round(load_params().control.period * 1e9)
 """ns: the parameter file's control.period, the step of every test stack."""
 
-__all__ = ["DiagnosticsWatch", "Graph", "NodeProcess", "older_cpu_env", "ros_test_env", "unique_namespace"]
+__all__ = ["DiagnosticsWatch", "Graph", "NodeProcess", "older_cpu_env", "other_cpu_env", "ros_test_env", "unique_namespace"]
 
 
 def ros_test_env() -> dict[str, str]:
@@ -52,6 +52,31 @@ def older_cpu_env(base: dict[str, str] | None = None) -> dict[str, str]:
             env["OPENBLAS_CORETYPE"] = core
             break
     return env
+
+
+_ACTIVE_TARGETS = ("from numpy._core._multiarray_umath import __cpu_dispatch__ as d, __cpu_features__ as f; "
+                   "print(' '.join(x for x in d if f.get(x)))")
+
+
+def other_cpu_env(base: dict[str, str] | None = None) -> dict[str, str] | None:
+    """An environment whose processes compute with another set of CPU features than this one:
+    :func:`older_cpu_env` when numpy dispatches to SIMD targets here; when this process runs on
+    numpy's baseline only because ``NPY_DISABLE_CPU_FEATURES`` says so (an emulated older CPU),
+    the same environment without that variable, i.e. the machine's own features. None when the
+    CPU offers numpy nothing beyond its baseline (there is no other feature set to run under)."""
+    import subprocess
+    import sys
+
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    env = dict(ros_test_env() if base is None else base)
+    if any(__cpu_features__.get(f) for f in __cpu_dispatch__):
+        return older_cpu_env(env)
+    if "NPY_DISABLE_CPU_FEATURES" not in env:
+        return None
+    native = {k: v for k, v in env.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    found = subprocess.run([sys.executable, "-c", _ACTIVE_TARGETS], env=native, capture_output=True, text=True, timeout=60)
+    return native if found.returncode == 0 and found.stdout.strip() else None
 
 
 def unique_namespace(tag: str) -> str:
