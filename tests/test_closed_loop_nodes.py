@@ -159,7 +159,7 @@ def test_the_robot_reaches_the_wall_and_climbs_it(run) -> None:
     assert climbed >= 0.3 and math.isfinite(climbed)
 
 
-def test_the_stack_reproduces_the_in_process_loop_bit_for_bit(run) -> None:
+def test_the_stack_reproduces_the_in_process_loop_bit_for_bit_on_one_machine(run) -> None:
     from huhr_bringup.inprocess import run as run_in_process
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario

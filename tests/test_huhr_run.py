@@ -69,7 +69,7 @@ def test_huhr_run_refuses_a_bad_scenario_before_starting_anything(tmp_path: Path
     assert not (tmp_path / "out").exists()
 
 
-def test_two_runs_of_one_scenario_write_identical_kpis(tmp_path: Path) -> None:
+def test_two_runs_of_one_scenario_on_one_machine_write_identical_kpis(tmp_path: Path) -> None:
     """Determinism: the nodes compute from stamped inputs only, so two runs of a scenario give the
     same kpis.json byte for byte (wall time and real-time factor live in timing.json)."""
     scenario = tmp_path / "run_twice.yaml"

@@ -153,7 +153,7 @@ def test_4_friction_holds_on_a_vertical_wall_only_above_the_net_weight(factor: f
         assert np.mean(ratio) == pytest.approx(mu, rel=0.15)  # sliding: Coulomb, |f| = mu N
 
 
-def test_5_same_inputs_same_trajectory_bit_for_bit(params) -> None:
+def test_5_same_inputs_same_trajectory_bit_for_bit_on_one_machine(params) -> None:
     runs = []
     for _ in range(2):
         sim = HuhrSim(params, *WALL, seed=7)
