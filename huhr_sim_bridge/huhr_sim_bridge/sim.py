@@ -13,7 +13,8 @@ Sensors (what a real driver would publish): the IMU with the paper's noise (roll
 on a vertical wall), hip encoders quantised to 0.01 deg (position in [0, 2 pi), the paper's q_i;
 velocity the difference of quantised positions over the control period), and the forward range
 d. Ground truth and leg contacts are for evaluation only. Noise comes from one seeded generator,
-so the same seed and the same commands give the same run, bit for bit.
+so the same seed and the same commands give the same run, bit for bit on one machine (another CPU
+changes the last bits of the arithmetic, and the closed loop amplifies them).
 """
 
 from __future__ import annotations

@@ -138,7 +138,7 @@ TIMING_KEYS = ("wall_time_s", "real_time_factor")
 
 
 def write_tables(out: Path, table: dict[str, Any]) -> None:
-    """``out/kpis.json`` (the KPIs: identical for two runs of one scenario) and
+    """``out/kpis.json`` (the KPIs: identical for two runs of one scenario on one machine) and
     ``out/timing.json`` (wall time and real-time factor of this run)."""
     kpis = {key: value for key, value in table.items() if key not in TIMING_KEYS}
     (out / "kpis.json").write_text(json.dumps(kpis, indent=2) + "\n")

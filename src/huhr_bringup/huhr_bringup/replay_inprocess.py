@@ -14,8 +14,7 @@ parameters and started the same way (``ControllerNode.start``); only the transpo
 - timers never fire: no wall-clock join timeout, no /diagnostics reports. A step whose outputs
   are not all in once the queue is empty counts as a timeout, as in the process replay.
 
-What it checks: the node code and huhr_core, bit for bit, at the speed of the computation (issue 7:
-a CI replay at >= 20x real time). What it does not check: DDS, QoS, discovery and the processes;
+What it checks: the node code and huhr_core, at the speed of the computation. What it does not check: DDS, QoS, discovery and the processes;
 the default ``huhr replay`` does, and both compare the outputs the same way.
 """
 
