@@ -72,26 +72,27 @@ def _mb(n: int) -> str:
     return f"{n / 1e6:.2f} MB"
 
 
-def changes(old_bag: Path, new_bag: Path, tolerance: float = 0.0) -> tuple[list[Any], str]:
-    """(topic diffs, text) of two recordings of one scenario: every stepped topic both have."""
+def changes(old_bag: Path, new_bag: Path, tolerance: Any = None) -> tuple[list[Any], str]:
+    """(topic diffs, text) of two recordings of one scenario: every stepped topic both have,
+    compared exactly unless a ``tolerance`` (huhr_bringup.compare.Tolerance) is given."""
     from huhr_bringup.bagdata import read_run
-    from huhr_bringup.compare import compare_topic, table
+    from huhr_bringup.compare import EXACT, compare_topic, table
 
     old, new = read_run(old_bag), read_run(new_bag)
     topics = [t for t in old.stepped if t in new.stepped]
     diffs = []
     for t in topics:
         diffs.append(compare_topic(t, {s: _decode(old, t, d) for s, d in old.stepped[t].items()},
-                                   {s: _decode(new, t, d) for s, d in new.stepped[t].items()}, tolerance))
-    changed = [d for d in diffs if not d.ok(tolerance)]
+                                   {s: _decode(new, t, d) for s, d in new.stepped[t].items()}, tolerance or EXACT))
+    changed = [d for d in diffs if not d.ok()]
     if not changed:
         return diffs, f"unchanged: every field of {len(diffs)} topics is equal"
-    fields = [(f.first_ns, f"{d.topic}.{f.name}") for d in diffs for f in d.beyond(tolerance)]
+    fields = [(f.first_ns, f"{d.topic}.{f.name}") for d in diffs for f in d.beyond()]
     total = sum(len(d.fields) for d in diffs)
     first = min((x for x in fields if x[0] is not None), default=None)
     head = f"{len(fields)} of {total} fields changed" + (f", first at t = {first[0] / 1e9:.2f} s ({first[1]})" if first else "")
     counts = [f"{d.topic}: {d.expected} -> {d.actual} messages" for d in changed if d.expected != d.actual]
-    return diffs, "\n".join([head + (f"; {', '.join(counts)}" if counts else ""), table(changed, tolerance, only_changed=True)])
+    return diffs, "\n".join([head + (f"; {', '.join(counts)}" if counts else ""), table(changed, only_changed=True)])
 
 
 def _decode(run: Any, topic: str, data: bytes) -> Any:
