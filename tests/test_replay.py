@@ -224,6 +224,18 @@ def test_the_same_bag_replays_bit_for_bit_under_the_cpu_that_recorded_it(other_c
     assert "comparison: exact" in proc.stdout and "bit for bit (on this machine)" in proc.stdout
 
 
+def test_regenerate_reports_what_changed_between_two_recordings() -> None:
+    """huhr golden regenerate's comparison of the old and the new bag (exact: every change shows)."""
+    from huhr_bringup.golden import changes
+
+    _, same = changes(GOLDEN / "floor" / "bag", GOLDEN / "floor" / "bag")
+    assert same.startswith("unchanged: every field of 8 topics is equal")
+    diffs, text = changes(GOLDEN / "transition" / "bag", GOLDEN / "climb" / "bag")
+    head = text.splitlines()[0]
+    assert "fields changed, first at t = 0.00 s" in head and "imu: 401 -> 601 messages" in head
+    assert any(not d.ok() for d in diffs) and "max ULP" in text
+
+
 def _one_line_error(proc: subprocess.CompletedProcess, *names: str) -> None:
     assert proc.returncode == 2, proc.stdout + proc.stderr
     lines = proc.stderr.strip().splitlines()
