@@ -99,7 +99,8 @@ class AllocatorNode(ControllerNode):
         level = body_attitude(quat, 0.0)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
         att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
-        result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error)
+        result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error,
+                                     mode.wall_pitch - mode.from_pitch)
         limit = self.params.thrusters.limit
         if not (msgs.all_finite(result.thrust, result.requested, result.unallocated) and np.all(np.abs(result.thrust) <= limit)):
             self.diag.nonfinite(f"thrust {result.thrust}")

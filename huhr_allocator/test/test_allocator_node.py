@@ -111,7 +111,8 @@ def test_thrust_equals_the_core(node) -> None:
             graph.spin_for(0.3)
             assert t_ns not in got
             continue
-        expected[t_ns] = (thrusts.update(tau, q, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error), transition)
+        expected[t_ns] = (thrusts.update(tau, q, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error,
+                                      mode.wall_pitch - mode.from_pitch), transition)
         assert graph.spin_until(lambda t_ns=t_ns: t_ns in got, 5.0), f"no thrust for step {k}\n{proc.output()}"
 
     assert set(got) == set(expected)

@@ -80,9 +80,7 @@ class ModeSwitcherNode(ControllerNode):
             f"c1 from {'wall_distance, else ' if self.use_range else ''}the pitch rise; params {self.robot.file}")
 
     def _on_params(self, params: Params) -> None:
-        self.switcher.params = params
-        self.switcher.detector.rise = params.switching.pitch_rise  # the detector keeps its samples
-        self.switcher.detector.window = params.switching.pitch_rise_window
+        self.switcher.set_params(params)  # thresholds sized again; the detector keeps its samples
 
     def _on_time_reset(self) -> None:
         self.get_logger().warning("sim time went back: the mode switcher starts again on the floor")

@@ -77,7 +77,8 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         rate = heading_rate(att.matrix, imu.angular_velocity, ref)
         cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch, rate)
         tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
-        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error)
+        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error,
+                               mode.wall_pitch - mode.from_pitch)
         sim.apply_efforts(tau)
         sim.apply_thrust(alloc.thrust)
         gt, contacts = sim.ground_truth(), sim.leg_contacts()

@@ -8,7 +8,11 @@ of (3)-(6) (huhr_core.no_slip), M_Tx = -k_phi phi the roll moment of (16) during
 and g(t) the restoring wrench of (8). While climbing the paper writes T = T^b + T^a with
 T^b = C_T^+ [T_x, T_y, T_z, 0, 0, 0]^T (7) and T^a = -C_T^+ g(t); by linearity that is the same
 request without M_Tx. In the transition a basic thrust on the rear vertical thrusters T3, T4 is
-added in thruster space (Sec. III-A, 4 N in the experiment).
+added in thruster space (Sec. III-A, 4 N in the experiment). Beyond the paper, it is sized to the
+transition's change in pitch Delta: ``allocation.transition_rear_thrust`` sin(Delta), the paper's
+4 N at a wall. Its nose-up moment kicks the pitch by about 0.16-0.2 rad within a second whatever
+the plane: a fraction of a wall's 1.57 rad, but more than a 10-degree slope's whole change, where
+the kick then reaches c2 of (21) long before the body lies on the slope (README, "Decisions").
 
 Allocation: C_T^+ is the Moore-Penrose pseudo-inverse, computed once. The paper ignores thrust
 limits; we add prioritised, direction-preserving desaturation in the spirit of PX4's sequential
@@ -20,6 +24,7 @@ points the way it was asked, and what is left over is reported as the unallocate
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -185,9 +190,12 @@ class ThrustPlanner:
         leg_wall_pitch: ArrayLike,
         transition: bool,
         heading_error: float = 0.0,
+        pitch_change: float = 0.5 * math.pi,
     ) -> AllocationResult:
         """Thrusts for the hip torques tau, hip angles q and stance flags a_i at this attitude;
-        ``heading_error`` is the cpg's filtered psi - psi_d (CpgState.heading_error), for yaw_gain."""
+        ``heading_error`` is the cpg's filtered psi - psi_d (CpgState.heading_error), for yaw_gain;
+        ``pitch_change`` the transition's Delta (GaitMode wall_pitch less from_pitch), which sizes
+        the rear basic thrust (module docstring; a wall by default)."""
         p, a = self.params, self.params.allocation
         walls = np.asarray(leg_wall_pitch, dtype=float)
         normals = {w: attitude.normal_in_body(w) for w in set(walls.tolist())}  # one or two planes, not six
@@ -199,4 +207,6 @@ class ThrustPlanner:
             leg_normals=np.array([normals[w] for w in walls.tolist()]),
             hip_reaction_gain=a.hip_reaction_gain, yaw_gain=a.yaw_gain, heading_error=heading_error,
         )
-        return self.allocator.allocate(request, preset=self.rear_preset if transition else None)
+        if not transition:
+            return self.allocator.allocate(request, preset=None)
+        return self.allocator.allocate(request, preset=self.rear_preset * math.sin(min(max(pitch_change, 0.0), 0.5 * math.pi)))

@@ -9,6 +9,11 @@ of Sec. IV (huhr_core.switching.PitchChangeDetector). During the transition the 
 next plane front first (Fig. 8): the front legs at c1, the middle and rear legs once the body
 has pitched the fractions ``switching.middle_legs_at`` and ``switching.rear_legs_at`` of the way
 to the new plane (the rear legs at c2 at the latest). The body's pitch, not ground truth, decides.
+
+c1, c2 and the detector are sized to each plane's change in pitch (huhr_core.switching): c1
+compares the distance to the line where the planes meet, worked out from d, the body's pitch on
+its plane and the ride height, with a threshold that is D for a wall; c2's vartheta and the
+detector's rise shrink for a small change. At 90 degrees all three are (21) as printed.
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from numpy.typing import NDArray
 
 from huhr_core.geometry import FRONT_LEGS, N_LEGS
 from huhr_core.params import Params
-from huhr_core.switching import PitchChangeDetector, c1, c2
+from huhr_core.switching import PitchChangeDetector, c1, c1_crease_threshold, c1_from_range, c2, c2_threshold, pitch_rise_threshold
 
 CLIMB = 0
 TRANSITION = 1
@@ -67,8 +72,23 @@ class ModeSwitcher:
         self.k = 0
         self.mode = CLIMB
         self.legs = np.full(N_LEGS, self.pitches[0])
+        self.set_params(params)
+        self.detector = PitchChangeDetector(self._rise[0], params.switching.pitch_rise_window)
+
+    def set_params(self, params: Params) -> None:
+        """Take new parameters: the per-plane thresholds are sized again; the pitch-rise detector
+        keeps its samples and takes the new rise and window."""
+        self.params = params
         s = params.switching
-        self.detector = PitchChangeDetector(s.pitch_rise, s.pitch_rise_window)
+        changes = [b - a for a, b in zip(self.pitches, self.pitches[1:])] or [0.0]
+        self._change = tuple(changes)
+        """rad: Delta of plane k to k+1, for each k that has a next plane."""
+        self._c1_threshold = tuple(c1_crease_threshold(s.distance_threshold, c, params.leg_reach) for c in changes)
+        self._c2_threshold = tuple(c2_threshold(s.pitch_threshold, c, s.rear_legs_at) for c in changes)
+        self._rise = tuple(pitch_rise_threshold(s.pitch_rise, c, s.pitch_rise_fraction) if c > 0 else s.pitch_rise for c in changes)
+        if hasattr(self, "detector"):
+            self.detector.rise = self._rise[min(self.k, len(self._rise) - 1)]
+            self.detector.window = s.pitch_rise_window
 
     def resume(self, mode: int, wall_index: int, leg_wall_pitch: Sequence[float]) -> None:
         """Start from a saved state (the last GaitMode before a restart): the plane being climbed,
@@ -82,15 +102,23 @@ class ModeSwitcher:
         if legs.shape != (N_LEGS,) or not all(any(abs(x - p) <= PITCH_MATCH for p in self.pitches) for x in legs):
             raise ValueError(f"leg_wall_pitch {legs.tolist()} must be 6 of the planes' pitches {self.pitches}")
         self.k, self.mode, self.legs = k, int(mode), legs.copy()
+        self.detector = PitchChangeDetector(self._rise[min(k, len(self._rise) - 1)], self.params.switching.pitch_rise_window)
 
     def update(self, t: float, pitch: float, distance: float | None) -> ModeOutput:
         """Advance with the body pitch theta and the range d (None: no range sensor)."""
         s = self.params.switching
         rising = self.detector.update(t, pitch) if math.isfinite(pitch) else False
         has_next = self.k + 1 < len(self.pitches)
-        sig1 = c1(distance, s.distance_threshold) if distance is not None else rising
+        step = min(self.k, len(self._change) - 1)  # on the last plane: its own thresholds, unused
+        if distance is None:
+            sig1 = rising
+        elif has_next:
+            relative = pitch - self.pitches[self.k]  # epsilon: the nose above plane k
+            sig1 = c1_from_range(distance, self._change[step], relative, self.params.ride_height, self._c1_threshold[step])
+        else:  # no plane ahead: (21) as printed, reported only
+            sig1 = c1(distance, s.distance_threshold)
         target = self.pitches[self.k + 1] if has_next else self.pitches[self.k]
-        sig2 = c2(pitch, target, s.pitch_threshold)
+        sig2 = c2(pitch, target, self._c2_threshold[step] if has_next else s.pitch_threshold)
         if self.mode == CLIMB and has_next and sig1:
             self.mode = TRANSITION
             self.legs[list(FRONT_LEGS)] = target
@@ -104,7 +132,7 @@ class ModeSwitcher:
                 self.k += 1
                 self.mode = CLIMB
                 self.legs[:] = target
-                self.detector = PitchChangeDetector(s.pitch_rise, s.pitch_rise_window)
+                self.detector = PitchChangeDetector(self._rise[min(self.k, len(self._rise) - 1)], s.pitch_rise_window)
         wall = self.k + 1 if self.mode == TRANSITION else self.k
         return ModeOutput(
             t=t,

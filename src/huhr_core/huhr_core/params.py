@@ -156,6 +156,8 @@ class Switching:
     distance_threshold: float = spec("m", "D of (21)", gt=0)
     pitch_threshold: float = spec("rad", "vartheta of (21)", gt=0)
     pitch_rise: float = spec("rad", "pitch rise that stands in for c1 without a range sensor", gt=0)
+    pitch_rise_fraction: float = spec("-", "the pitch-rise detector's threshold is at most this fraction of the next "
+                                      "plane's change in pitch", gt=0, lt=1)
     pitch_rise_window: float = spec("s", "time window of the pitch-rise detector", gt=0)
     middle_legs_at: float = spec("-", "fraction of the pitch change at which the middle legs change plane", gt=0, lt=1)
     rear_legs_at: float = spec("-", "fraction of the pitch change at which the rear legs change plane", gt=0, le=1)
@@ -209,6 +211,17 @@ class Params:
     def hip_span(self) -> float:
         """L of (10)-(11): distance between the front and the rear hip joints, m."""
         return 2.0 * self.legs.hip_x
+
+    @property
+    def leg_reach(self) -> float:
+        """m: the farthest a C-leg's surface reaches from its hip, 2 l_r plus the leg's thickness."""
+        return 2.0 * self.legs.radius + self.legs.capsule_radius
+
+    @property
+    def ride_height(self) -> float:
+        """m: the centre of mass (and the range sensor) above the plane the robot stands on, with the
+        legs' diameters perpendicular to it (q = pi)."""
+        return self.leg_reach - self.legs.hip_z
 
 
 SECTIONS: dict[str, type] = {

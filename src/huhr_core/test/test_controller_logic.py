@@ -253,3 +253,45 @@ def test_gyro_heading_filter_has_no_lag_and_the_same_noise(params) -> None:
     assert plain_lag == pytest.approx(rate * tau, rel=0.1)  # 0.1 rad behind
     assert abs(gyro_lag) < 0.05 * plain_lag, gyro_lag
     assert np.std(lag["gyro"][200:]) < 1.5 * np.std(lag["plain"][200:])  # no more noise
+
+
+@pytest.mark.parametrize("degrees", [10.0, 20.0, 30.0])
+def test_switcher_sees_a_shallow_slope(params, degrees: float) -> None:
+    """A body walking along the floor toward a slope: the range along body +x meets the slope
+    h cot(Delta) beyond its foot, yet c1 fires at the crease distance of c1_crease_threshold, and
+    c2 comes only once the body has pitched past the rear legs' fraction of the change."""
+    from huhr_core.switching import c1_crease_threshold
+
+    s, h = params.switching, params.ride_height
+    change = math.radians(degrees)
+    sw = ModeSwitcher(params, (0.0, change))
+    crease = np.linspace(1.5, -0.3, 361)  # m from the centre of mass to the slope's foot
+    pitch = change * np.clip((0.3 - crease) / 0.5, 0.0, 1.0)  # the nose rises once the front legs are on it
+    outs = []
+    for k, (s0, th) in enumerate(zip(crease, pitch)):
+        # the ray along body +x (pitched th above the floor) to the slope: closed form, checked in test_switching
+        gap = math.sin(change - float(th))
+        d = (h * math.cos(change) + s0 * math.sin(change)) / gap if gap > 0.0 else math.inf  # parallel: no echo
+        outs.append(sw.update(0.02 * k, float(th), d))
+    modes = np.array([o.mode for o in outs])
+    first = int(np.argmax(modes == TRANSITION))
+    threshold = c1_crease_threshold(s.distance_threshold, change, params.leg_reach)
+    assert first > 0 and crease[first] <= threshold < crease[first - 1]
+    assert crease[first] > params.legs.hip_x + params.leg_reach * math.tan(0.5 * change)  # before the front legs touch
+    end = next(i for i in range(first, len(outs)) if outs[i].mode == CLIMB)
+    assert pitch[end] >= s.rear_legs_at * change - 1e-12
+    assert outs[end].wall_index == 1 and np.all(outs[end].leg_wall_pitch == change)
+
+
+def test_rear_basic_thrust_is_sized_to_the_change_in_pitch(params) -> None:
+    """The paper's 4 N on T3, T4 at a wall, sin(Delta) of it on a slope (allocation.py)."""
+    planner = ThrustPlanner(params)
+    att = body_attitude(quaternion_from_attitude(Attitude(0.0, 0.0, 0.0)), 0.0)
+    walls = np.array([0.2, 0.2, 0.0, 0.0, 0.0, 0.0])
+    stance = np.zeros(6, dtype=bool)
+    args = (np.zeros(6), np.full(6, np.pi), stance, att, walls, True)
+    wall = planner.update(*args)
+    slope = planner.update(*args, pitch_change=math.radians(10.0))
+    diff = np.asarray(wall.thrust) - np.asarray(slope.thrust)
+    rear = params.allocation.transition_rear_thrust * (1.0 - math.sin(math.radians(10.0)))
+    assert abs(diff[2] - rear) < 0.05 * rear and abs(diff[3] - rear) < 0.05 * rear  # 3.3 N less on each rear thruster
