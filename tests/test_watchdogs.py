@@ -23,11 +23,22 @@ from huhr_core.params import load_params
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import fill_cpg_state, fill_gait_mode, stamp_ns, time_from_ns
+
 from huhr_ros.testing import (
     PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace,
 )
 
 START_TIMEOUT = 30.0
+ACK_TIMEOUT_S = 10.0
+
+
+def _delivered(*pubs) -> None:
+    """Until every reader has acknowledged what ``pubs`` sent: it is in the node before anything
+    sent after this (DDS orders one topic's samples, not two topics'), so what a test sends next
+    comes after it, whatever the machine's load (huhr_core.silence)."""
+    from rclpy.duration import Duration
+
+    assert all(p.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)) for p in pubs), "a sample was not acknowledged"
 SILENT_FROM, SILENT_TO = 60, 80  # steps without the input: 0.4 s
 STEPS = 130
 ERROR = 2
@@ -88,6 +99,8 @@ def test_cpg_freezes_on_a_silent_imu_and_resumes_without_a_jump(graph: Graph, tm
             silent = SILENT_FROM <= k < SILENT_TO
             if not silent:
                 pubs["imu"].publish(imu_msg(_q(t), t_ns))
+            if k == SILENT_TO:  # back: the node has it before the next tick
+                _delivered(pubs["imu"])
             if silent and k <= SILENT_FROM + timeout_steps:  # not yet judged silent: no output can come
                 graph.spin_for(0.15)
                 continue
@@ -160,8 +173,13 @@ def test_allocator_holds_the_adhesion_thrust_while_hip_efforts_is_silent(graph: 
                 efforts.effort = 2.0 * np.sin(np.arange(6) + 3 * t)  # stance torques: the pressing changes every step
                 pubs["hip_efforts"].publish(stamped(efforts, t_ns))
             if not clock_first:
-                graph.spin_for(0.02)  # the inputs are in before the tick
+                # The inputs first: the node computes the step from them alone and publishes it
+                # before the tick goes out (none comes in the first timeout of the silence).
+                if not (silent and k <= SILENT_FROM + timeout_steps):
+                    assert graph.spin_until(lambda t_ns=t_ns: t_ns in thrust or not proc.running(), 5.0), f"no thrust at step {k}"
                 clock.publish(_clock(t_ns))
+            elif k == SILENT_TO:  # back: the node has it before the next tick
+                _delivered(pubs["hip_efforts"])
             if silent and k <= SILENT_FROM + timeout_steps:
                 graph.spin_for(0.15)
                 continue
