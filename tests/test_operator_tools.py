@@ -43,7 +43,8 @@ CLIMB_BEFORE_S = 1.0
 SETTLE_S = 6.0
 MEASURE_S = 3.0
 """The heading error is averaged over [t_cmd + SETTLE_S, t_cmd + SETTLE_S + MEASURE_S]."""
-TOPICS_WINDOW_S = 1.0
+TOPICS_WINDOW_S = 2.0
+"""Wall seconds ``huhr topics`` listens to each topic for."""
 START_TIMEOUT = 90.0
 RUN_TIMEOUT = 300.0
 
@@ -151,13 +152,13 @@ def stack(tmp_path_factory):
         graph.close()
 
 
-def _rates(text: str) -> dict[str, tuple[str, int, int, float]]:
-    """topic -> (type, publishers, subscribers, rate) from ``huhr topics``' table."""
+def _rates(text: str) -> dict[str, tuple[str, int, int, float | None, float | None]]:
+    """topic -> (type, publishers, subscribers, rate, stamped rate) from ``huhr topics``' table (None for '-')."""
     out = {}
     for line in text.splitlines():
-        m = re.match(r"^(/\S+)\s+(\S+)\s+(\d+)\s+(\d+)\s+([0-9.]+)$", line)
+        m = re.match(r"^(/\S+)\s+(\S+)\s+(\d+)\s+(\d+)\s+([0-9.]+|-)\s+([0-9.]+|-)$", line)
         if m:
-            out[m[1]] = (m[2], int(m[3]), int(m[4]), float(m[5]))
+            out[m[1]] = (m[2], int(m[3]), int(m[4]), *(None if v == "-" else float(v) for v in (m[5], m[6])))
     return out
 
 
@@ -171,10 +172,54 @@ def test_huhr_topics_lists_types_and_rates(stack) -> None:
     assert rows[f"{ns}/thrust"][:2] == ("huhr_msgs/msg/ThrusterCommand", 1)
     assert rows[f"{ns}/imu"][2] >= 3  # mode_switcher, cpg, allocator
     assert rows["/clock"][0] == "rosgraph_msgs/msg/Clock"
-    imu, thrust = rows[f"{ns}/imu"][3], rows[f"{ns}/thrust"][3]
-    assert imu > 0
-    # lockstep: one thrust command per IMU sample (a step in flight at each end of the window)
-    assert abs(imu - thrust) * TOPICS_WINDOW_S <= 2.0 + 1e-9, (imu, thrust)
+    (imu, imu_stamped), (thrust, thrust_stamped) = rows[f"{ns}/imu"][3:], rows[f"{ns}/thrust"][3:]
+    # Lockstep: one IMU sample and one thrust command per control step, each stamped with its
+    # step, so that per second of their stamps both come at exactly 1 / control.period (the
+    # parameter file's), to the table's 0.1 Hz, however fast or slow the machine runs the steps.
+    control_hz = 1e9 / PERIOD_NS
+    assert imu_stamped is not None and abs(imu_stamped - control_hz) <= 0.05 + 1e-9, (imu_stamped, control_hz)
+    assert thrust_stamped is not None and abs(thrust_stamped - control_hz) <= 0.05 + 1e-9, (thrust_stamped, control_hz)
+    # Per wall second both come as fast as the machine runs the steps: a figure of its load, not of
+    # the controller, and not the same in two windows (each topic's opens with its first message).
+    assert imu is not None and thrust is not None and imu > 0 and thrust > 0, (imu, thrust)
+
+
+def test_topic_rates_count_from_the_first_to_the_last_message() -> None:
+    from huhr_bringup.operator_tools import Sample, rates
+
+    ms = 1_000_000
+
+    def one_writer(seqs, stamp_period_ns=20 * ms):  # published every 10 ms of wall time, stamped every 20 ms
+        return [Sample(1_000 * ms + q * 10 * ms, 1_000 * ms + q * 10 * ms + 3 * ms, q, q * stamp_period_ns) for q in seqs]
+
+    assert rates(one_writer(range(5, 106)), 1) == (100.0, 50.0)  # where the window starts (late matching) does not enter
+    assert rates(one_writer([5, 6, 9, 50, 105]), 1) == (100.0, 50.0)  # the sequence numbers count what was lost on the way
+    assert rates(one_writer([5]), 1) == (None, None) and rates([], 1) == (None, None)
+    reset = one_writer(range(5, 106))
+    reset[50] = reset[50]._replace(stamp_ns=0)  # the sim clock went back: no stamp rate
+    assert rates(reset, 1) == (100.0, None)
+    unstamped = [s._replace(stamp_ns=None) for s in one_writer(range(10))]
+    assert rates(unstamped, 1) == (100.0, None)
+    # several writers: what came, on this machine's reception times; no stamp rate
+    two = [Sample(0, 1_000 * ms + i * 5 * ms, i // 2 + (1000 * (i % 2)), i * ms) for i in range(21)]
+    assert rates(two, 2) == (200.0, None)
+    no_seq = [s._replace(seq=None) for s in one_writer(range(0, 21))]  # no sequence numbers: the messages received count
+    assert rates(no_seq, 1) == (100.0, 50.0)
+
+
+def test_each_topic_is_listened_to_for_a_window_from_its_first_message() -> None:
+    from huhr_bringup.operator_tools import Sample, _Listened
+
+    s, window, drain = 1_000_000_000, 2_000_000_000, 500_000_000
+    late = _Listened(since_ns=10 * s)  # subscribed at 10 s; its publisher matched this tool at 13 s
+    assert not late.done(11 * s, window, drain) and late.done(12 * s, window, drain)  # silent for a window so far
+    late.samples.extend(Sample(t, t, i, None) for i, t in enumerate(range(13 * s, 16 * s, s // 10)))
+    kept = late.in_window(window)
+    assert kept[0].received_ns == 13 * s and kept[-1].received_ns < 15 * s and len(kept) == 20  # [13 s, 15 s)
+    assert late.done(16 * s, window, drain)  # one message after the window: all of those in it are in
+    quiet = _Listened(since_ns=0)
+    quiet.samples.append(Sample(s, s, 1, None))
+    assert not quiet.done(3 * s, window, drain) and quiet.done(3 * s + drain, window, drain)  # nothing after it: DRAIN_S
 
 
 def test_huhr_echo_prints_the_messages_as_yaml(stack) -> None:

@@ -2,7 +2,7 @@
 
     huhr yaw 0.4                      # desired heading in the plane the robot stands on, rad
     huhr echo imu --count 1           # a topic's messages (relative names are under --namespace)
-    huhr topics                       # every topic: type, publishers, subscribers, rate
+    huhr topics                       # every topic: type, publishers, subscribers, rates
 
 ``huhr yaw RAD`` publishes one std_msgs/Float64 on ``<namespace>/desired_yaw`` (reliable,
 volatile: the cpg node's QoS) once a subscriber is matched, waits until every matched subscriber
@@ -14,11 +14,14 @@ with no subscriber within ``--timeout`` it exits 2 too. On a real Jazzy install 
 prints each message as YAML (as ``ros2 topic echo``), ``---`` between messages; ``--count N``
 exits after N.
 
-``huhr topics`` lists the visible topics, measures each one's rate over ``--window`` wall
-seconds (it subscribes to every topic, serialized, so decoding costs nothing, and counts the
-messages by their publication time, so a callback that runs late still counts in its window),
-and prints type, publisher and subscriber counts (its own endpoints not counted) and the
-rate in Hz.
+``huhr topics`` lists the visible topics with type, publisher and subscriber counts (its own
+endpoints not counted) and two rates (``rates``): ``rate``, messages per wall second, and
+``stamped``, messages per second of the messages' own stamps (sim time under the sim: the control
+rate however fast a lockstep run goes). It subscribes to every topic (serialized, so decoding
+costs nothing; volatile, so a latched history does not count), also to one that shows up while it
+listens, and measures each over ``--window`` wall seconds from its first message, counted from
+that message to the last in the window: neither depends on when the tool matched the publishers.
+A topic with no message for a whole window after the tool subscribed shows ``-``.
 
 They use the environment's ROS domain (``ROS_DOMAIN_ID``) and discovery settings as they are.
 """
@@ -29,7 +32,8 @@ import argparse
 import math
 import sys
 import time
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, NamedTuple
 
 from huhr_core.errors import HuhrError
 
@@ -39,16 +43,8 @@ DISCOVERY_S = (2.0, 10.0)
 SETTLED_S = 1.0
 """``huhr topics``: the graph is taken as complete once unchanged for this long (after the minimum)."""
 DRAIN_S = 0.5
-"""``huhr topics``: spin this long after the window for messages published in it but not yet taken."""
-MATCH_SETTLE_S = 0.5
-"""``huhr topics``: wait this long after its subscriptions see every publisher, before the window
-opens (the publishers' side of the matching comes later; without it, a 1 s window once counted
-32 thrust commands against 77 IMU samples of a lockstep run)."""
-FIRST_MESSAGE_S = 3.0
-"""``huhr topics``: before the window opens, wait at most this long for a first message on every
-topic that has a publisher: one that has sent us a message has matched our subscription (the
-settle above alone once counted 103 IMU samples against 115 thrust commands on a loaded machine,
-the IMU's writer matching 0.1 s into the window). A topic silent that long is measured as it is."""
+"""``huhr topics``: at most this long after a topic's window to take the messages received in it
+(one that falls silent at its end has no later message to show that all are in)."""
 NAMES_S = 2.0
 """``huhr yaw``: at most this long to learn the names of the nodes that got the command."""
 
@@ -195,12 +191,98 @@ def echo(name: str, count: int | None = None, namespace: str = DEFAULT_NAMESPACE
 
 # --- huhr topics ---------------------------------------------------------------------------------
 
+class Sample(NamedTuple):
+    """One message as ``huhr topics`` counts it."""
+
+    source_ns: int
+    """Publication time, on the writer's clock (the DDS source timestamp)."""
+    received_ns: int
+    """Reception time, on this machine's clock."""
+    seq: int | None
+    """The writer's publication sequence number; None where the middleware has none."""
+    stamp_ns: int | None
+    """The stamp that leads the message (its std_msgs/Header, a Clock's time); None without one."""
+
+
+def _rising(values: Sequence[int | None], strictly: bool) -> list[int] | None:
+    """``values`` when none is None and each is above (``strictly``) or at least the one before, else None."""
+    out = [v for v in values if v is not None]
+    if len(out) != len(values) or any(b < a or (strictly and b == a) for a, b in zip(out, out[1:])):
+        return None
+    return out
+
+
+def rates(samples: Sequence[Sample], writers: int) -> tuple[float | None, float | None]:
+    """(messages per wall second, messages per second of their own stamps) of one topic, from the
+    first to the last of ``samples`` (in the order they came); None where they cannot say.
+
+    Only what lies between the first and the last sample counts, so that neither rate depends on
+    when the writers matched the reader or on what came before the first and after the last.
+    With one writer, its publication times time the messages, so that the reader's delays do not
+    enter, and its sequence numbers, where they rise, count its publications between the two
+    (those lost on the way too; else the messages received count); the stamp rate is the same
+    count over the span of the stamps (None when a stamp goes back: a clock reset). With several
+    writers (each with its own sequence numbers and clock) the messages received are counted on
+    this machine's reception times, and there is no stamp rate."""
+    if len(samples) < 2:
+        return None, None
+    if writers == 1:
+        seqs = _rising([s.seq for s in samples], strictly=True)
+        count = seqs[-1] - seqs[0] if seqs is not None else len(samples) - 1
+        span = samples[-1].source_ns - samples[0].source_ns
+        stamps = _rising([s.stamp_ns for s in samples], strictly=False)
+        stamp_span = stamps[-1] - stamps[0] if stamps is not None else 0
+        return (count * 1e9 / span if span > 0 else None), (count * 1e9 / stamp_span if stamp_span > 0 else None)
+    received = [s.received_ns for s in samples]
+    span = max(received) - min(received)
+    return ((len(samples) - 1) * 1e9 / span if span > 0 else None), None
+
+
+def _leads_with_stamp(cls: type) -> bool:
+    """Whether a message type's first field is a std_msgs/Header or a builtin_interfaces/Time."""
+    fields = list(cls.get_fields_and_field_types().values())
+    return bool(fields) and fields[0] in ("std_msgs/Header", "builtin_interfaces/Time")
+
+
+def _rate_text(value: float | None) -> str:
+    return "-" if value is None else f"{value:.1f}"
+
+
+class _Listened:
+    """What ``huhr topics`` hears of one topic: its messages, and when it subscribed (ns, this machine's clock)."""
+
+    def __init__(self, since_ns: int) -> None:
+        self.since_ns = since_ns
+        self.samples: list[Sample] = []
+
+    def opened_ns(self) -> int | None:
+        """The start of this topic's window: the reception of its first message (None before one)."""
+        return self.samples[0].received_ns if self.samples else None
+
+    def done(self, now_ns: int, window_ns: int, drain_ns: int) -> bool:
+        """Past the window, with a message received after it (those received in it are then all in,
+        in order) or ``drain_ns`` later; without a message, silent for a whole window since subscribed."""
+        opened = self.opened_ns()
+        if opened is None:
+            return now_ns >= self.since_ns + window_ns
+        closed = opened + window_ns
+        return now_ns >= closed and (self.samples[-1].received_ns >= closed or now_ns >= closed + drain_ns)
+
+    def in_window(self, window_ns: int) -> list[Sample]:
+        opened = self.opened_ns()
+        return [] if opened is None else [m for m in self.samples if opened <= m.received_ns < opened + window_ns]
+
+
 def topics(window: float = 2.0) -> int:
-    """List the topics with type, publishers, subscribers and rate over ``window`` s; returns 0."""
+    """List the topics with type, publishers, subscribers and rates over ``window`` s; returns 0."""
+    from rclpy.qos import DurabilityPolicy
+
     from huhr_bringup.msgtools import MessageTypeError, message_class
+    from huhr_ros.msgs import cdr_stamp_ns
 
     if not (window > 0 and math.isfinite(window)):
         raise OperatorError(f"--window {window!r}: must be a number of seconds > 0")
+    window_ns, drain_ns = round(window * 1e9), round(DRAIN_S * 1e9)
     graph = _graph("huhr_topics")
     try:
         seen: dict[str, list[str]] = {}
@@ -208,8 +290,11 @@ def topics(window: float = 2.0) -> int:
 
         ends: dict[str, tuple[int, int]] = {}
 
+        def visible() -> dict[str, list[str]]:
+            return {n: t for n, t in graph.node.get_topic_names_and_types() if not any(p.startswith("_") for p in n.split("/"))}
+
         def settled() -> bool:
-            now = {n: t for n, t in graph.node.get_topic_names_and_types() if not any(p.startswith("_") for p in n.split("/"))}
+            now = visible()
             counts = {n: (graph.node.count_publishers(n), graph.node.count_subscribers(n)) for n in now}
             if now != seen or counts != ends:
                 seen.clear()
@@ -221,48 +306,57 @@ def topics(window: float = 2.0) -> int:
 
         begin = time.monotonic()
         graph.spin_until(settled, DISCOVERY_S[1])
-        counts: dict[str, int] = {}
-        subs: dict[str, Any] = {}
-        window_ns = [0, 0]
+        heard: dict[str, _Listened] = {}
 
-        heard: set[str] = set()
-
-        def counter(name: str):
-            def on(_data: bytes, info: Any) -> None:  # counted by publication time: a late callback counts right
-                heard.add(name)
-                if window_ns[0] <= info["source_timestamp"] < window_ns[1]:
-                    counts[name] += 1
+        def counter(into: list[Sample], stamped: bool):
+            def on(data: bytes, info: Any) -> None:
+                into.append(Sample(info["source_timestamp"], info["received_timestamp"], info.get("publication_sequence_number"),
+                                   cdr_stamp_ns(data) if stamped else None))
             return on
 
-        for name, types in sorted(seen.items()):
-            try:
-                cls = message_class(types[0])
-            except MessageTypeError:
-                continue
-            counts[name] = 0
-            subs[name] = graph.node.create_subscription(cls, name, counter(name), _qos_for(graph.node, name, depth=100), raw=True)
-        # every publisher matched to the new subscriptions before the window opens; then a little
-        # longer, because a reader sees the writer before the writer has matched the reader and sends
-        graph.spin_until(lambda: all(sub.get_publisher_count() >= graph.node.count_publishers(n) for n, sub in subs.items()),
-                         DISCOVERY_S[1])
-        graph.spin_until(lambda: all(n in heard for n, sub in subs.items() if sub.get_publisher_count() > 0), FIRST_MESSAGE_S)
-        graph.spin_for(MATCH_SETTLE_S)
-        window_ns[:] = [time.time_ns(), time.time_ns() + round(window * 1e9)]
-        graph.spin_for(window + DRAIN_S)
-        elapsed = window
-        rows = [("topic", "type", "pubs", "subs", "rate (Hz)")]
+        def subscribe(found: dict[str, list[str]]) -> None:
+            for name, types in sorted(found.items()):
+                if name in heard:
+                    continue
+                seen.setdefault(name, types)
+                try:
+                    cls = message_class(types[0])
+                except MessageTypeError:
+                    continue
+                heard[name] = _Listened(time.time_ns())
+                qos = _qos_for(graph.node, name, depth=100)
+                qos.durability = DurabilityPolicy.VOLATILE  # what is published from now on, not a latched history
+                graph.node.create_subscription(cls, name, counter(heard[name].samples, _leads_with_stamp(cls)), qos, raw=True)
+
+        def all_done() -> bool:  # a topic that shows up meanwhile is listened to as well
+            subscribe({n: t for n, t in visible().items() if n not in seen})
+            now = time.time_ns()
+            return all(h.done(now, window_ns, drain_ns) for h in heard.values())
+
+        # Each topic's window opens with its first message, so that a topic whose publisher this
+        # tool discovers or matches late (discovery goes at its own pace on a loaded machine) has a
+        # whole window too.
+        subscribe(seen)
+        graph.spin_until(all_done, DISCOVERY_S[1] + 2 * window + DRAIN_S)
+        rows = [("topic", "type", "pubs", "subs", "rate (Hz)", "stamped (Hz)")]
         me = graph.node.get_name()
         for name, types in sorted(seen.items()):
             pubs = sum(i.node_name != me for i in graph.node.get_publishers_info_by_topic(name))
             n_subs = sum(i.node_name != me for i in graph.node.get_subscriptions_info_by_topic(name))
-            rate = f"{counts[name] / elapsed:.1f}" if name in counts else "? (type not installed)"
-            rows.append((name, ", ".join(types), str(pubs), str(n_subs), rate))
+            if name in heard:
+                wall, stamped = rates(heard[name].in_window(window_ns), pubs)
+                rate, per_stamp = _rate_text(wall), _rate_text(stamped)
+            else:
+                rate, per_stamp = "? (type not installed)", "?"
+            rows.append((name, ", ".join(types), str(pubs), str(n_subs), rate, per_stamp))
     finally:
         graph.close()
-    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     for r in rows:
         print("  ".join(c.ljust(w) if i < 2 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))).rstrip())
-    print(f"({len(rows) - 1} topics; rates over {elapsed:.1f} s of wall time)")
+    print(f"({len(rows) - 1} topics. rate: messages per wall second in the {window:g} s from each topic's first message, "
+          "counted to the last in them; stamped: the same per second of the messages' own stamps (sim time under the sim); "
+          "-: fewer than two messages, or for stamped, no stamp or several publishers)")
     return 0
 
 
