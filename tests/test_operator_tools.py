@@ -10,6 +10,10 @@ however long the tool takes to start (it used to pause at a wall-clock moment, 1
 time, and the turn 6-9 s later was once too slow for the bound); on a real robot it lands
 whenever it comes. The ground-truth heading on the wall (in the wall plane: 0 = straight up)
 must follow: after settling, its mean error to 0.4 rad is under 0.2 rad.
+
+``huhr topics`` and ``huhr echo`` run after that, while the robot climbs on: the bridge has no
+``duration`` and no pause ahead, so the topics flow for as long as the tools take, on a fast
+machine or a loaded one.
 """
 
 from __future__ import annotations
@@ -90,7 +94,7 @@ def stack(tmp_path_factory):
     graph.collect(GaitMode, f"{ns}/gait_mode", fn=lambda m: modes.__setitem__(stamp_ns(m.header.stamp), (m.mode, m.wall_index)))
     diags = {name: DiagnosticsWatch(graph, f"{ns}/{name}") for name in NODES}
     bridge = NodeProcess("huhr_sim_bridge.bridge_node", tmp / "bridge.log", ns, {
-        "scenario": str(scenario), "mode": "lockstep", "duration": 60.0, "lockstep_timeout": 60.0, "wait_for_controller": 0.0}, env)
+        "scenario": str(scenario), "mode": "lockstep", "duration": 0.0, "lockstep_timeout": 60.0, "wait_for_controller": 0.0}, env)
     procs = {"sim_bridge": bridge}
     helpers: list[subprocess.Popen] = []
     try:
@@ -116,11 +120,6 @@ def stack(tmp_path_factory):
         future = set_params.call_async(SetParameters.Request(parameters=[Parameter(
             name="pause_at", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=YAW_AT_S))]))
         assert graph.spin_until(future.done, 20.0) and future.result().results[0].successful, bridge.output()
-        # while it walks: huhr topics and huhr echo, each its own process
-        helpers = [_popen("topics", "--window", str(TOPICS_WINDOW_S)), _popen("echo", "gait_mode", "--namespace", ns, "--count", "3",
-                                                                                "--timeout", "30")]
-        assert graph.spin_until(lambda: all(h.poll() is not None for h in helpers) or not bridge.running(), 120.0)
-        topics_out, echo_out = (h.communicate() for h in helpers)
 
         def climbing_since() -> int | None:
             on = [s for s, m in modes.items() if m == (0, 1)]
@@ -140,6 +139,12 @@ def stack(tmp_path_factory):
         call("resume")
         end = t_cmd + (SETTLE_S + MEASURE_S) * 1e9
         assert graph.spin_until(lambda: max(truth) >= end or not bridge.running(), RUN_TIMEOUT), bridge.output()[-2000:]
+        # while it climbs on (no pause ahead, no end): huhr topics and huhr echo, each its own process
+        helpers = [_popen("topics", "--window", str(TOPICS_WINDOW_S)), _popen("echo", "gait_mode", "--namespace", ns, "--count", "3",
+                                                                                "--timeout", "30")]
+        assert graph.spin_until(lambda: all(h.poll() is not None for h in helpers) or not bridge.running(), 120.0)
+        assert bridge.running(), bridge.output()[-2000:]
+        topics_out, echo_out = (h.communicate() for h in helpers)
         yield {"ns": ns, "truth": dict(truth), "modes": dict(modes), "t_cmd": t_cmd, "yaw": yaw, "confirmed": confirmed,
                "topics": topics_out, "topics_rc": helpers[0].returncode, "echo": echo_out, "echo_rc": helpers[1].returncode,
                "climbing_since": climbing_since()}
