@@ -34,8 +34,12 @@ heading filter and slew of (19) from its heading_error and desired_heading, the 
 angles from its targets, and the first step repeats those targets exactly. It goes
 on repeating them (the network frozen) until ``hip_targets`` and ``cpg_state`` have the
 subscriptions ``resume_wait_hip_targets`` / ``resume_wait_cpg_state`` ask for (``huhr run`` passes
-the number of consumers its stack has), at most RESUME_WAIT_MAX_S of sim time: a consumer that
-discovers the new publisher late would otherwise miss the held step and see the gait jump ahead.
+the number of consumers its stack has) and every one of them has acknowledged what was sent, at
+most RESUME_WAIT_MAX_S of sim time: a consumer that discovers the new publisher late would
+otherwise miss the held step and see the gait jump ahead. The subscription count is the writer's
+side of the discovery, which may come before the reader's, and a reader does not take what comes
+from a writer it has not matched; an acknowledgement comes from the reader, once it has matched
+this writer too, so that it takes the step that ends the hold, which repeats the targets once more.
 
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
   subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64),
@@ -56,6 +60,7 @@ import sys
 from dataclasses import replace
 
 import numpy as np
+from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
@@ -122,15 +127,19 @@ class CpgNode(ControllerNode):
 
     def _consumers_back(self, t_ns: int) -> bool:
         """Whether the resumed targets may give way to the gait: the outputs have the subscriptions
-        ``resume_wait_*`` asks for (a consumer not matched yet would miss the held step and see the
-        gait jump ahead), or RESUME_WAIT_MAX_S of sim time have passed."""
+        ``resume_wait_*`` asks for and each has acknowledged the held steps sent so far (a consumer
+        not matched yet would miss the held step and see the gait jump ahead), or RESUME_WAIT_MAX_S
+        of sim time have passed. Asked before the step's held targets go out, which each of them
+        then takes."""
         self._resume_since = t_ns if self._resume_since is None else self._resume_since
         counts = {"hip_targets": self.pub_targets.get_subscription_count(), "cpg_state": self.pub_state.get_subscription_count()}
-        if all(counts[t] >= n for t, n in self._resume_wait.items()):
+        now = Duration(seconds=0)  # ask, do not wait
+        if all(counts[t] >= n for t, n in self._resume_wait.items()) and all(
+                pub.wait_for_all_acked(now) for pub in (self.pub_targets, self.pub_state)):
             return True
         if t_ns - self._resume_since >= RESUME_WAIT_MAX_S * 1e9:
-            self.get_logger().warning(f"resumed: the outputs have {counts} subscriptions, not {self._resume_wait}, after "
-                                      f"{RESUME_WAIT_MAX_S:g} s; the gait goes on")
+            self.get_logger().warning(f"resumed: after {RESUME_WAIT_MAX_S:g} s the outputs have {counts} subscriptions (waiting for "
+                                      f"{self._resume_wait}, each acknowledging what was sent); the gait goes on")
             return True
         return False
 
