@@ -184,7 +184,10 @@ def test_killed_cpg_resumes_its_oscillators_without_a_jump(crashes: Path, tmp_pa
     died_ns, back_ns = round(cpg["died_at"] * 1e9), round(cpg["back_at"] * 1e9)
     last_before = max(s for s in stamps if s <= died_ns)
     first_after = min(s for s in stamps if s > died_ns)
-    assert first_after == back_ns  # the steps in between have no targets: the cpg was down
+    # Nothing of the killed process is stamped after died_at (the bridge's step when huhr run found it
+    # dead), and huhr run has the restart back at the first step after it that it received whole:
+    # the first of run.npz. In between the cpg was down, or its restart not yet heard.
+    assert first_after == back_ns
     # The bound at the restart: no jump at all from the last targets it published (what huhr run saved
     # for the resume). run.npz keeps only steps every topic completed: SIGKILL can land between a
     # publish's deliveries, so the last published step may miss downstream outputs, one step later.

@@ -23,10 +23,15 @@ class Event:
     process: str
     status: int | None
     died_at: float
+    """The step the bridge was on when the supervisor found the process dead: the process published
+    nothing stamped later, its restart nothing stamped earlier or at it."""
     attempt: int
     delay_s: float
     killed_by_scenario: bool = False
     back_at: float | None = None
+    """The first step after ``died_at`` with the restart back: for a node whose output the supervisor
+    collects, the first it has whole (every topic of the run's record), else the step it was on
+    when the restart said it was up."""
     wall_to_back_s: float | None = None
     wall_died: float = 0.0
     """time.monotonic() when the supervisor saw it dead."""

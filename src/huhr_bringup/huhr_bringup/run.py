@@ -79,7 +79,11 @@ FAULT_STEP_WALL = 0.2
 (the command-silence rule for the others) and the other nodes' safe outputs: sim time runs at a
 steady 0.1x real time, whether the safe outputs come at once or not at all."""
 OUTPUTS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
-"""The collected topic that shows a restarted node is back (hip_pd and the recorder: diagnostics)."""
+"""The nodes whose output is in every step of the run's record: one of them is back at the first step
+after it was found dead that the supervisor has whole (STEP_TOPICS); hip_pd and the recorder are
+back by their diagnostics."""
+STEP_TOPICS = ("truth", "mode", "cpg", "joints", "contacts", "thrust", "targets")
+"""The collected topics a step of the run's record (run.npz, ``_arrays``) has."""
 RESTARTABLE = KILLABLE
 """What the supervisor restarts (the bridge is the robot): the processes a scenario may kill."""
 JOIN_TIMEOUT_S = 30.0
@@ -392,6 +396,7 @@ class _Supervisor:
         self.old: list[Any] = []
         self._by_scenario: set[str] = set()
         self._set_params = None
+        self._clock_clients: tuple[Any, Any] | None = None
         self.last_yaw = scenario.desired_yaw
         """The operator's yaw in force: what a restarted cpg node resumes with."""
         self.recorder_missed = 0
@@ -435,12 +440,13 @@ class _Supervisor:
         status = p.proc.returncode
         by_scenario = name in self._by_scenario
         self._by_scenario.discard(name)
-        event = self.policy.crashed(name, status, now, killed_by_scenario=by_scenario)
+        died_at = self._bridge_step(now)
+        event = self.policy.crashed(name, status, died_at, killed_by_scenario=by_scenario)
         if event is None:
-            raise RunError(f"{name}: died with status {status} at t = {now:.2f} s, after {self.policy.max_restarts} restarts "
+            raise RunError(f"{name}: died with status {status} at t = {died_at:.2f} s, after {self.policy.max_restarts} restarts "
                            f"(see logs/{name}*.log)")
         event.wall_died = time.monotonic()
-        print(f"  huhr run: t = {now:.2f} s: {name} died with status {status}; restart {event.attempt} of "
+        print(f"  huhr run: t = {died_at:.2f} s: {name} died with status {status}; restart {event.attempt} of "
               f"{self.policy.max_restarts} in {event.delay_s:g} s", flush=True)
         # Paced for the recorder too, though it is not in the loop: at full speed a slow restart on a
         # loaded machine missed seconds of sim time, once the whole rest of the run.
@@ -508,11 +514,38 @@ class _Supervisor:
         resume.write_mode(path, stamp, int(m["mode"]), int(m["wall_index"]), m["leg_wall_pitch"])
         return str(path)
 
+    def _bridge_step(self, seen: float) -> float:
+        """The sim time (s) of the step the bridge is on, asked once a process is found dead: every
+        output the dead process published is stamped at or before it (it can only have answered
+        the steps up to there), and every output of its restart after it (that subscribes later,
+        to volatile topics). ``seen``, the newest ground truth the supervisor has taken, may lag
+        behind it, and what the dead process published in between would pass for its restart's.
+        From the bridge's answer to ``pause``; it is resumed at once, unless it was paused already
+        (for an operator command: the main loop sends that and resumes)."""
+        from std_srvs.srv import Trigger
+
+        if self._clock_clients is None:
+            self._clock_clients = tuple(self.graph.node.create_client(Trigger, f"{self.namespace}/{s}") for s in ("pause", "resume"))
+        pause, resume = self._clock_clients
+        future = pause.call_async(Trigger.Request())
+        if not (self.graph.spin_until(future.done, 10.0) and future.result().success):
+            raise RunError(f"sim_bridge: no answer to pause within 10 s (the supervisor's last step: t = {seen:.2f} s)")
+        reply = future.result().message
+        if not reply.startswith("already") and not _call(self.graph, resume):
+            raise RunError(f"sim_bridge: no answer to resume within 10 s ({reply})")
+        found = re.search(r"at t = (\S+) s", reply)
+        if found is None:
+            raise RunError(f"sim_bridge: its answer to pause, {reply!r}, does not say the step it holds")
+        return float(found.group(1))
+
     def _back_at(self, name: str, event: Any) -> float | None:
         died_ns = round(event.died_at * 1e9)
         if name in OUTPUTS:
             later = [s for s in self.data[OUTPUTS[name]] if s > died_ns]
-            return min(later) / 1e9 if later else None
+            # whole: every topic of the step as well, so that the restarted node's first step in the
+            # run's record is the one it is back at
+            whole = [s for s in later if all(s in self.data[k] for k in STEP_TOPICS)]
+            return min(whole) / 1e9 if whole else None
         if name == "recorder":
             # Back once it says (1 Hz diagnostics) it has recorded thrust. Not when its subscription shows in
             # the graph: the allocator matches it later, and at full speed on a loaded machine the bridge
