@@ -328,6 +328,7 @@ class SimBridge(Node):
         self._latency_rows: list[list[int | None]] | None = None
         self._last_diag_wall = 0.0
         self._diag_bad_seen = 0
+        self._next_reject_log = 0.0
 
     # --- setup ---
 
@@ -412,9 +413,16 @@ class SimBridge(Node):
     # --- callbacks (run inside spin_once, between steps) ---
 
     def _reject(self, topic: str, reason: str) -> None:
+        """Count a rejected command and log it, at most once a second. The throttle is ours: rclpy's
+        ``throttle_duration_sec`` looks up its caller's source file on every call, 0.4-1.4 ms of CPU
+        even when it logs nothing: 0.2-0.6 of a core under a stray publisher's 400 garbage commands a
+        second."""
         self.counters.rejected[topic] += 1
         self.counters.last_rejection = reason
-        self.get_logger().warning(f"rejected {topic} command: {reason}", throttle_duration_sec=1.0)
+        now = time.monotonic()
+        if now >= self._next_reject_log:
+            self._next_reject_log = now + 1.0
+            self.get_logger().warning(f"rejected {topic} command: {reason}")
 
     def _on_efforts(self, msg: HipEfforts) -> None:
         self._on_command("hip_efforts", "efforts", convert.efforts_from_msg(msg), msg.header.stamp)

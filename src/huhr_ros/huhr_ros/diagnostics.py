@@ -20,6 +20,7 @@ these until every input and output is matched).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable
 from typing import Any
 
@@ -32,6 +33,8 @@ from huhr_ros import qos
 from huhr_ros.sync import JoinStats
 
 HARDWARE_ID = "huhr"
+LOG_PERIOD_S = 1.0
+"""Wall seconds between two logged problems (the others are counted, and the last is on /diagnostics)."""
 
 
 def render(v: Any) -> str:
@@ -104,6 +107,7 @@ class Diagnostics:
         self._subscriptions: dict[str, Any] = {}
         self._publishers: dict[str, Any] = {}
         self._bad_reported = 0
+        self._next_log = 0.0
         self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
         self._timer = node.create_timer(period_s, self.publish, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -125,8 +129,15 @@ class Diagnostics:
         self.problem(f"not published: {what}")
 
     def problem(self, text: str) -> None:
+        """Note a problem for /diagnostics and log it, at most once every LOG_PERIOD_S. The throttle is
+        ours: rclpy's ``throttle_duration_sec`` still looks up its caller's source file on every call
+        (inspect, realpath), 0.4-1.4 ms of CPU even when it logs nothing: under a stray publisher's
+        1,000 garbage messages a second, that alone puts the nodes behind their input queues."""
         self.last_problem = text
-        self.node.get_logger().warning(text, throttle_duration_sec=1.0)
+        now = time.monotonic()
+        if now >= self._next_log:
+            self._next_log = now + LOG_PERIOD_S
+            self.node.get_logger().warning(text)
 
     def step_done(self, seconds: float, cpu_seconds: float, compute_only_seconds: float | None = None,
                   cpu_only_seconds: float | None = None) -> None:
