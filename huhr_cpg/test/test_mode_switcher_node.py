@@ -132,12 +132,16 @@ def test_gait_mode_equals_the_core_over_floor_ramp_and_wall(setup) -> None:
     assert (TRANSITION, 1) in modes and (TRANSITION, 2) in modes and modes[-1] == (CLIMB, 2)  # both transitions happened
     assert len({tuple(e.leg_wall_pitch) for e in expected.values()}) >= 5  # the legs moved plane by plane
     _assert_equal(got, expected)
-    # the rejected inputs: a NaN range falls back to the pitch rise for its step, a NaN imu drops its step
+    # the rejected inputs: a NaN range falls back to the pitch rise for its step, a NaN imu drops its step.
+    # A rejected sample is as if it had not come (huhr_ros.sync: a stray publisher's garbage must not
+    # decide a step), so the NaN range's step waits for a valid range, as for a late one, and goes on
+    # without one after join_timeout (here no later range can supersede it: the test sends step by step).
     assert diag.count("rejected_wall_distance") == 1
     assert diag.count("rejected_imu") == 1
     assert diag.count("steps_dropped") == 1
     assert diag.count("steps") == len(expected)
-    assert diag.count("joined_exact") == len(expected)
+    assert diag.count("joined_exact") == len(expected) - 1
+    assert diag.count("joined_within_tolerance") == 1 and diag.count("join_timeouts") == 1
 
 
 def test_pitch_rise_fallback_without_a_range_sensor(setup) -> None:

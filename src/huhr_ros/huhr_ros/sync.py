@@ -11,14 +11,32 @@ One input is the *primary* (its stamps define the steps); the others are joined 
   (counted). Waiting for the exact sample first keeps lockstep runs deterministic.
 
 An *optional* input (the range sensor) is waited for only while its ``present(t)`` says a source
-exists for step t; otherwise, or if its sample for the step was rejected, the step gets ``None``
-for it. Any input for which ``silent(name, t)`` is true (the node's watchdog: it has been silent
-too long) is not waited for either: the step gets ``None`` for it, and the node computes its safe
-output.
+exists for step t; otherwise the step gets ``None`` for it. Any input for which ``silent(name, t)``
+is true (the node's watchdog: it has been silent too long) is not waited for either: the step
+gets ``None`` for it, and the node computes its safe output.
 
 :meth:`StampJoin.expire_older_than` gives up, in sim time, on pending steps that can no longer
 complete (their inputs' publisher died): they resolve as after a wall timeout.
-A required input rejected for a step (non-finite, malformed) drops that step.
+
+**Two messages for one stamp.** Any process may publish on an input topic (DDS has no notion of
+the one right publisher without DDS Security, and rclpy Jazzy tells a callback nothing about who
+sent a message), so the join must give the same steps whatever a stray publisher sends:
+
+- a *rejected* sample (non-finite, malformed: :meth:`StampJoin.reject`) is as if it had not
+  come. It neither completes, drops nor replaces anything, and it does not move the timeline:
+  a rejected primary sample starts no step and is never a time reset (else a stray's garbage
+  stamped 0 restarts the CPG network, and garbage stamped for the next step drops that step and
+  makes the real sample a duplicate). The step waits for a valid sample as for a late one, so a
+  required input whose samples for step t were all rejected drops step t once a later sample
+  of it has come (or after the timeout); a primary stamp that only ever had rejected samples
+  counts as a dropped step once a later step begins;
+- of two *valid* samples for a stamp not yet computed, the first stays and the second is
+  counted as a duplicate, for every input as for the primary. A sample for a stamp already
+  computed (an old timeline's, before a reset) is replaced.
+
+So garbage, whatever its stamp, never changes a step computed from the real samples. A
+well-formed message with a plausible stamp cannot be told from the driver's: that is what DDS
+Security's permissions are for (README, "Isolation and DDS security").
 
 Steps are produced in stamp order. A primary stamp older than the newest one is either a reset
 or out of order:
@@ -37,9 +55,6 @@ import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
-
-REJECTED = object()
-"""Marker stored for an input rejected at a stamp (so the step resolves at once)."""
 
 _WAIT = object()
 _DROP = object()
@@ -116,6 +131,7 @@ class StampJoin:
         self.last_ns: int | None = None
         self._samples: dict[str, dict[int, Any]] = {name: {} for name in (primary, *self.others)}
         self._pending: dict[int, float] = {}  # primary stamp -> wall arrival; insertion order is stamp order
+        self._rejected: set[int] = set()  # primary stamps ahead of the timeline with only rejected samples so far
 
     # --- input ---
 
@@ -125,8 +141,15 @@ class StampJoin:
         return self.poll()
 
     def reject(self, name: str, stamp_ns: int) -> list[Joined]:
-        """Record that the sample of ``name`` at ``stamp_ns`` was rejected."""
-        self._store(name, int(stamp_ns), REJECTED)
+        """Note that a sample of ``name`` stamped ``stamp_ns`` was rejected: as if it had not come
+        (module docstring); return the steps that can be computed now."""
+        t = int(stamp_ns)
+        if name == self.primary:
+            newest = max(self._pending, default=self.last_ns)
+            if newest is None or t > newest:
+                self._rejected.add(t)
+                while len(self._rejected) > self.depth:
+                    self._rejected.discard(max(self._rejected))  # the farthest ahead: the least likely a real step
         return self.poll()
 
     def _store(self, name: str, t: int, value: Any) -> None:
@@ -146,18 +169,30 @@ class StampJoin:
                 del self._pending[next(iter(self._pending))]
                 self.stats.overflow += 1
                 self.stats.dropped += 1
+            if self._rejected:
+                never = [s for s in self._rejected if s <= t]
+                self.stats.dropped += sum(s < t for s in never)  # stamps that had only rejected samples
+                self._rejected.difference_update(never)
+        elif t in buf and (self.last_ns is None or t > self.last_ns):
+            self.stats.duplicates += 1  # the first valid sample of a step not yet computed stays
+            return
         buf.pop(t, None)
         buf[t] = value
         while len(buf) > self.depth:
             del buf[next(iter(buf))]
 
     def _time_reset(self, t: int) -> None:
-        """Sim time went back to t: forget the old timeline (samples after t, pending steps)."""
+        """Sim time went back to t: forget the old timeline (pending steps, samples after t, and a
+        sample at t that came before the timeline passed t: the new timeline's came after)."""
         self.stats.time_resets += 1
         self._pending.clear()
+        self._rejected.clear()
         self.last_ns = None
-        for buf in self._samples.values():
-            for s in [s for s in buf if s > t]:
+        for name, buf in self._samples.items():
+            stamps = list(buf)  # in arrival order
+            if name != self.primary and t in buf and not any(s > t for s in stamps[:stamps.index(t)]):
+                del buf[t]
+            for s in [s for s in stamps if s > t]:
                 del buf[s]
         if self.on_time_reset is not None:
             self.on_time_reset()
@@ -170,10 +205,10 @@ class StampJoin:
         now = self.clock()
         while self._pending:
             t, arrived = next(iter(self._pending.items()))
-            value = self._samples[self.primary].get(t, REJECTED)
+            value = self._samples[self.primary].get(t, _DROP)  # _DROP: pushed out of the buffer (depth)
             expired = now - arrived >= self.timeout_s
             values: dict[str, Any] = {self.primary: value}
-            exact, drop, wait, timed_out = True, value is REJECTED, False, False
+            exact, drop, wait, timed_out = True, value is _DROP, False, False
             for name in self.others:
                 if drop:
                     break
@@ -207,10 +242,7 @@ class StampJoin:
         buf = self._samples[name]
         optional = name in self.optional
         if t in buf:
-            v = buf[t]
-            if v is REJECTED:
-                return (None if optional else _DROP), True, False
-            return v, True, False
+            return buf[t], True, False
         if optional and not self.optional[name](t):
             return None, True, False
         if self.silent is not None and self.silent(name, t):
@@ -219,8 +251,8 @@ class StampJoin:
         if not (superseded or expired):
             return _WAIT, False, False
         best = None
-        for s, v in buf.items():
-            if v is not REJECTED and abs(s - t) <= self.tolerance_ns and (best is None or s > best):
+        for s in buf:
+            if abs(s - t) <= self.tolerance_ns and (best is None or s > best):
                 best = s
         if best is None:
             return (None if optional else _DROP), False, not superseded

@@ -80,13 +80,56 @@ def test_steps_come_out_in_stamp_order() -> None:
     assert first.exact and second.exact
 
 
-def test_a_rejected_required_input_drops_the_step_at_once() -> None:
+def test_a_rejected_sample_is_as_if_it_had_not_come() -> None:
+    """A stray publisher's garbage for a step neither drops it nor takes the place of the real sample."""
     j = make()
     j.add("a", 20 * MS, "a")
     j.add("c", 20 * MS, "c")
-    assert j.reject("b", 20 * MS) == []
-    assert j.stats.dropped == 1 and j.pending == 0
-    assert j.reject("a", 40 * MS) == [] and j.stats.dropped == 2
+    assert j.reject("b", 20 * MS) == [] and j.pending == 1 and j.stats.dropped == 0  # the valid one may still come
+    [step] = j.add("b", 20 * MS, "b")
+    assert step.values == {"a": "a", "b": "b", "c": "c"} and step.exact
+    j.add("b", 40 * MS, "b1")
+    assert j.reject("b", 40 * MS) == []  # after the valid one: it replaces nothing
+    j.add("a", 40 * MS, "a1")
+    [step] = j.add("c", 40 * MS, "c1")
+    assert step.values["b"] == "b1" and j.stats.dropped == 0 and j.stats.exact == 2
+
+
+def test_a_required_input_with_only_rejected_samples_drops_the_step_once_a_later_one_comes() -> None:
+    j = make()
+    j.add("a", 20 * MS, "a")
+    j.add("c", 20 * MS, "c")
+    assert j.reject("b", 20 * MS) == [] and j.pending == 1
+    assert j.add("b", 40 * MS, "b1") == [] and j.stats.dropped == 1 and j.pending == 0
+
+
+def test_a_rejected_primary_sample_starts_no_step_and_moves_no_timeline() -> None:
+    resets = []
+    j = make(on_time_reset=lambda: resets.append(1))
+    for name in ("a", "b", "c"):
+        j.add(name, 20 * MS, name)
+    assert j.reject("a", 0) == [] and j.reject("a", 10 * MS) == [] and j.reject("a", 20 * MS) == []  # 0: no reset
+    assert j.reject("a", 40 * MS) == [] and j.pending == 0  # ahead: no step (it would make the real one a duplicate)
+    assert j.reject("a", 900 * MS) == []  # far ahead: the real 40 ms is not out of order after it
+    j.add("b", 40 * MS, "b1")
+    j.add("c", 40 * MS, "c1")
+    [step] = j.add("a", 40 * MS, "a1")
+    assert step.values == {"a": "a1", "b": "b1", "c": "c1"}
+    assert resets == [] and j.stats.time_resets == 0 and j.stats.out_of_order == 0 and j.stats.duplicates == 0
+    assert j.stats.dropped == 0 and j.stats.exact == 2
+    j.reject("a", 60 * MS)  # a step whose primary samples were all rejected counts as dropped once a later step begins
+    j.add("a", 80 * MS, "a2")
+    assert j.stats.dropped == 1
+
+
+def test_the_first_valid_sample_of_a_stamp_stays() -> None:
+    j = make()
+    j.add("b", 20 * MS, "real b")
+    j.add("b", 20 * MS, "stray b")
+    j.add("a", 20 * MS, "real a")
+    j.add("a", 20 * MS, "stray a")
+    [step] = j.add("c", 20 * MS, "c")
+    assert step.values == {"a": "real a", "b": "real b", "c": "c"} and j.stats.duplicates == 2
 
 
 def test_optional_input_is_waited_for_only_while_present() -> None:
@@ -99,8 +142,9 @@ def test_optional_input_is_waited_for_only_while_present() -> None:
     [step] = j.add("r", 40 * MS, 2.5)
     assert step.values["r"] == 2.5
     j.add("a", 60 * MS, "a")
-    [step] = j.reject("r", 60 * MS)  # a rejected optional sample reads as absent
-    assert step.values["r"] is None and j.stats.dropped == 0
+    assert j.reject("r", 60 * MS) == []  # a rejected sample is as if it had not come: the valid one may still come
+    [step] = j.add("r", 80 * MS, 3.0)  # it cannot any more: the step goes on without it
+    assert step.values["r"] is None and not step.exact and j.stats.dropped == 0
 
 
 def test_time_going_back_restarts_the_join() -> None:
@@ -112,6 +156,17 @@ def test_time_going_back_restarts_the_join() -> None:
     j.add("b", 0, "b-new")  # after a simulator reset, stamps restart at 0
     j.add("a", 0, "a-new")
     assert resets == [1] and j.stats.time_resets == 1
+    [step] = j.add("c", 0, "c-new")
+    assert step.values == {"a": "a-new", "b": "b-new", "c": "c-new"}
+
+
+def test_after_a_reset_a_sample_of_the_new_timeline_replaces_the_old_one_of_its_stamp() -> None:
+    j = make()
+    for k in (0, 1):
+        for name in ("a", "b", "c"):
+            j.add(name, k * 20 * MS, f"{name}{k}")
+    assert j.add("a", 0, "a-new") == [] and j.stats.time_resets == 1  # b0 and c0 of the old timeline are still held
+    j.add("b", 0, "b-new")
     [step] = j.add("c", 0, "c-new")
     assert step.values == {"a": "a-new", "b": "b-new", "c": "c-new"}
 

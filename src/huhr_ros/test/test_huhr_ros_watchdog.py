@@ -101,10 +101,11 @@ def test_a_silent_input_is_not_waited_for() -> None:
     assert step.values == {"a": "A2", "b": "B"}
 
 
-def test_a_rejected_sample_still_drops_the_step() -> None:
+def test_a_step_whose_samples_of_an_input_were_all_rejected_is_still_dropped() -> None:
     j = StampJoin("a", ("b",), tolerance_ns=0, timeout_s=1e9, silent=lambda name, t: False)
     j.add("a", 20 * MS, "A")
     assert j.reject("b", 20 * MS) == []
+    assert j.add("b", 40 * MS, "B") == []
     assert j.stats.dropped == 1
 
 
