@@ -100,7 +100,14 @@ RUNTIME_PARAMETERS = ("lockstep_timeout", "min_step_wall", "pause_at")
 QOS_RELIABLE_10 = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
 )
-"""Sensors, evaluation topics, commands, /clock and /diagnostics: reliable, volatile, keep last 10."""
+"""Sensors, evaluation topics, /clock and /diagnostics: reliable, volatile, keep last 10."""
+QOS_COMMANDS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
+)
+"""The subscriptions to the commands: the same, keep all. A keep-last history is shared by every
+publisher of a topic: a second process flooding ``thrust`` can push the allocator's command for
+a step out of it, and the bridge would wait ``lockstep_timeout`` for a command that came (the
+measurement is in huhr_ros.qos, which this package does not depend on)."""
 
 
 # --- parameters --------------------------------------------------------------------------------
@@ -367,9 +374,9 @@ class SimBridge(Node):
         self._pub_truth = self.create_publisher(Odometry, "sim/ground_truth", q)
         self._pub_contacts = self.create_publisher(LegContacts, "sim/leg_contacts", q)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", q)
-        self._sub_efforts = self.create_subscription(HipEfforts, "hip_efforts", self._on_efforts, q)
-        self._sub_thrust = self.create_subscription(ThrusterCommand, "thrust", self._on_thrust, q)
-        self._sub_dist = self.create_subscription(WrenchStamped, "disturbance", self._on_disturbance, q)
+        self._sub_efforts = self.create_subscription(HipEfforts, "hip_efforts", self._on_efforts, QOS_COMMANDS)
+        self._sub_thrust = self.create_subscription(ThrusterCommand, "thrust", self._on_thrust, QOS_COMMANDS)
+        self._sub_dist = self.create_subscription(WrenchStamped, "disturbance", self._on_disturbance, QOS_COMMANDS)
         self.create_service(Trigger, "reset", self._srv_reset)
         self.create_service(Trigger, "pause", self._srv_pause)
         self.create_service(Trigger, "resume", self._srv_resume)

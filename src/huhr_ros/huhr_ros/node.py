@@ -37,6 +37,7 @@ from rclpy.parameter import Parameter
 
 from huhr_core.errors import HuhrError
 from huhr_core.params import Params
+from huhr_ros import qos
 from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
 from huhr_ros.msgs import cdr_stamp_ns, set_stamp, stamp_ns
@@ -135,22 +136,21 @@ class ControllerNode(Node, metaclass=ABCMeta):
         but their silence is no fault (the range sensor)."""
         from rosgraph_msgs.msg import Clock as ClockMsg
 
-        from huhr_ros import qos
-
         self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9), optional)
-        self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.CONTROL, raw=True)  # only its stamp: cdr_stamp_ns
+        self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.INPUT, raw=True)  # only its stamp: cdr_stamp_ns
         assert self.diag is not None
         self.diag.extra.update({"safe_state": False, "silent_inputs": "", "safe_steps": 0, "watchdog_trips": 0})
 
     def watch_only(self, msg_type: type, topic: str, qos_profile: Any) -> Any:
         """A subscription only for the watchdog: it notes the stamps of ``topic``. It takes the
         serialised bytes and reads only the header stamp from them (``cdr_stamp_ns``): a
-        deserialised JointState or ThrusterCommand costs 60-110 us of CPU more per message (issue 7)."""
+        deserialised JointState or ThrusterCommand costs 60-110 us of CPU more per message (issue 7).
+        Keep-all history, as :meth:`subscribe`."""
         def seen(data: bytes) -> None:
             t = cdr_stamp_ns(data)
             if t is not None and self._plausible(t):
                 self.watchdog.seen(topic, t)
-        sub = self.create_subscription(msg_type, topic, seen, qos_profile, raw=True)
+        sub = self.create_subscription(msg_type, topic, seen, qos.keep_all(qos_profile), raw=True)
         assert self.diag is not None
         self.diag.watch(topic, sub)
         return sub
@@ -213,8 +213,10 @@ class ControllerNode(Node, metaclass=ABCMeta):
             self.get_logger().info(f"{', '.join(change.before)} back at t = {t / 1e9:.9g} s: normal operation")
 
     def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos_profile: Any) -> Any:
-        """create_subscription, with its publisher count on /diagnostics."""
-        sub = self.create_subscription(msg_type, topic, callback, qos_profile)
+        """create_subscription with ``qos_profile``'s keep-all twin (huhr_ros.qos: a flood by another
+        publisher must not push the real samples out of a keep-last history), with its publisher
+        count on /diagnostics."""
+        sub = self.create_subscription(msg_type, topic, callback, qos.keep_all(qos_profile))
         assert self.diag is not None
         self.diag.watch(topic, sub)
         return sub

@@ -98,11 +98,12 @@ class Graph:
 
     def collect(self, msg_type: type, topic: str, into: list | None = None, fn: Callable[[Any], Any] | None = None,
                 raw: bool = False) -> list:
-        """Subscribe; every message (or fn(message)) is appended to the returned list. ``raw``: the
-        message is its serialised bytes (no deserialisation in the callback)."""
+        """Subscribe, with keep-all history (huhr_ros.qos: nothing another publisher floods the topic
+        with pushes a sample out); every message (or fn(message)) is appended to the returned
+        list. ``raw``: the message is its serialised bytes (no deserialisation in the callback)."""
         out = [] if into is None else into
         take = (lambda m: out.append(fn(m))) if fn else out.append
-        sub = self.node.create_subscription(msg_type, topic, take, qos.CONTROL, raw=raw)
+        sub = self.node.create_subscription(msg_type, topic, take, qos.INPUT, raw=raw)
         self._subs.append(sub)
         return out
 
