@@ -16,7 +16,9 @@ counted in integer nanoseconds so stamps are exact):
 1. apply the commands, step the physics one control period (after k = 0);
 2. publish ``/clock`` = t_k, then the sensors and the evaluation topics, all stamped t_k;
 3. lockstep: spin until a valid HipEfforts AND a valid ThrusterCommand stamped exactly t_k have
-   arrived, or ``lockstep_timeout`` wall seconds pass; on a timeout, report on ``/diagnostics``
+   arrived (the first of each: a stray publisher's second one is counted, never taken), or
+   ``lockstep_timeout`` wall seconds pass since step k went out (with the value in force now, so
+   that setting it while a step waits never makes that step wait longer); on a timeout, report on ``/diagnostics``
    (WARN), apply the command-silence rule (:mod:`huhr_sim_bridge.hold`: the last command, then,
    after ``safety.command_timeout`` of sim time, the legs held in place and the thrust held, then
    ramped down; ERROR on /diagnostics while it lasts) for what did not come, and step anyway.
@@ -293,6 +295,7 @@ class _Counters:
     def __init__(self) -> None:
         self.rejected = {"hip_efforts": 0, "thrust": 0, "disturbance": 0}
         self.stale = {"hip_efforts": 0, "thrust": 0}
+        self.duplicate = {"hip_efforts": 0, "thrust": 0}
         self.lockstep_timeouts = 0
         self.legs_held_steps = 0
         self.thrust_held_steps = 0
@@ -403,9 +406,8 @@ class SimBridge(Node):
         if "pause_at" in changes:
             value = changes.pop("pause_at")
             self._pause_at_ns = round(value * 1e9) if value >= 0 else None
-        if changes:
+        if changes:  # in force for the step in flight too, counted from its start (run)
             self.cfg = replace(self.cfg, **changes)
-            self._restart_wait = True
         return SetParametersResult(successful=True)
 
     @property
@@ -439,7 +441,9 @@ class SimBridge(Node):
 
     def _on_command(self, topic: str, slot: str, checked: convert.Checked, stamp: Any) -> None:
         """A command for the legs or the thrusters: rejected if malformed; in realtime held; in
-        lockstep taken for this step if stamped t_k, else counted as stale."""
+        lockstep taken for this step if stamped t_k and the first valid one for it (a second is
+        counted as a duplicate: a stray publisher's command never replaces the controller's), else
+        counted as stale."""
         if not checked.ok:
             self._reject(topic, checked.reason)
             return
@@ -447,11 +451,13 @@ class SimBridge(Node):
         if not self.lockstep:
             setattr(self, f"_held_{slot}", checked.value)
             self.hold.received(slot, self.t_ns)
-        elif convert.stamp_to_ns(stamp) == self.t_ns:
+        elif convert.stamp_to_ns(stamp) != self.t_ns:
+            self.counters.stale[topic] += 1
+        elif getattr(self, f"_pending_{slot}") is not None:
+            self.counters.duplicate[topic] += 1
+        else:
             setattr(self, f"_pending_{slot}", checked.value)
             self.hold.received(slot, self.t_ns)
-        else:
-            self.counters.stale[topic] += 1
 
     def _note_receipt(self, topic: str, stamp: Any) -> None:
         """The first valid command of ``topic`` for a step in flight: its sensor-to-command latency."""
@@ -663,6 +669,8 @@ class SimBridge(Node):
             "rejected_total": sum(c.rejected.values()),
             "stale_hip_efforts": c.stale["hip_efforts"],
             "stale_thrust": c.stale["thrust"],
+            "duplicate_hip_efforts": c.duplicate["hip_efforts"],
+            "duplicate_thrust": c.duplicate["thrust"],
             "realtime_overruns": c.realtime_overruns,
             "legs_held": legs_held,
             "legs_held_steps": c.legs_held_steps,
@@ -720,7 +728,7 @@ class SimBridge(Node):
             self._wait_for_controller(executor)
         self._pending_efforts = self._pending_thrust = None  # anything before the start is stale
         tick = self._period_ns / 1e9 / cfg.real_time_factor
-        deadline = earliest = 0.0
+        deadline = started = 0.0
         while rclpy.ok(context=self.context):
             if self._need_publish:  # step 0, or after a reset
                 self._publish_sensors()
@@ -736,10 +744,12 @@ class SimBridge(Node):
                 continue
             now = time.monotonic()
             if self._restart_wait:
-                deadline = now + (self._lockstep_wait() if self.lockstep else tick)
-                earliest = now + self.cfg.min_step_wall
+                started, deadline = now, now + tick
                 self._restart_wait = False
             if self.lockstep:
+                # From the step's start, with the values in force now: a step waits at most
+                # lockstep_timeout, also when it is set while the step waits.
+                deadline, earliest = started + self._lockstep_wait(), started + self.cfg.min_step_wall
                 if self._pending_efforts is not None and self._pending_thrust is not None:
                     if now < earliest:  # min_step_wall: a paced step
                         executor.spin_once(timeout_sec=earliest - now)
