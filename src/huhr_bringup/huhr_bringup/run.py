@@ -25,8 +25,11 @@ ROS 2 launch is not on PyPI, so this is a small supervisor (huhr_ros.processes).
    process used up its restarts.
 
 For evaluation it listens to ground truth, gait_mode, cpg_state, joint_states, leg contacts and
-thrust, joins them by stamp, and writes ``OUT/kpis.json`` (huhr_bringup.kpis; identical for two runs of
-one scenario), ``OUT/timing.json`` (wall time, real-time factor) and the figures.
+thrust, checks each message as the node that consumes the topic does (``_Decoded``: a bad one is
+counted and skipped, the first valid one of a step kept), joins them by stamp, and writes
+``OUT/kpis.json`` (huhr_bringup.kpis; identical for two runs of one scenario), ``OUT/timing.json``
+(wall time, real-time factor), ``OUT/rejections.json`` (what it skipped, and what the nodes and
+the bridge rejected) and the figures.
 ``OUT/scenario.yaml`` and ``OUT/params.yaml`` are copies of the files the run used (``huhr replay``
 reads the scenario from there).
 """
@@ -40,7 +43,6 @@ import re
 import shutil
 import sys
 import time
-from collections import defaultdict
 from collections.abc import Callable, Iterator, Mapping, MutableMapping
 from pathlib import Path
 from types import SimpleNamespace
@@ -72,8 +74,17 @@ CONSUMERS = {  # subscriptions by the stack itself on each topic (the supervisor
 WATCHED = ("sim/ground_truth", "sim/leg_contacts", "gait_mode", "cpg_state", "joint_states", "hip_targets", "thrust")
 """Topics the supervisor itself listens to (for the KPIs)."""
 START_TIMEOUT = 90.0
-NORMAL_LOCKSTEP_TIMEOUT = 60.0
-"""The bridge's lockstep_timeout in a run: every command comes, however loaded the machine."""
+NORMAL_LOCKSTEP_TIMEOUT = 5.0
+"""The bridge's lockstep_timeout in a run, from the reset on: the most wall time a step whose
+commands do not come costs (the bridge cannot tell a late command from one that never comes; it
+then steps on the held command). At 60 s, a step that one node drops stalls a run for a minute.
+The bound lies well above the slowest step that completes: on 2 cores, under a stray publisher's
+1,000 garbage messages a second for 60 s beside other stacks (load average 13), the
+sensors-to-both-commands latency is p99.9 0.39 s and at most 0.98 s (15 s with rclpy's own
+warning throttle: huhr_ros.diagnostics). 5 s is five times that."""
+STARTUP_LOCKSTEP_TIMEOUT = 2 * START_TIMEOUT
+"""... and until the reset: the bridge holds its first step 0 while the stack starts (a node that
+came up in the middle of a timeline the reset then abandons would keep samples of it)."""
 FAULT_STEP_WALL = 0.2
 """... and while a node is down: the bridge steps every 0.2 wall seconds, with what commands came
 (the command-silence rule for the others) and the other nodes' safe outputs: sim time runs at a
@@ -95,32 +106,129 @@ class RunError(HuhrError):
     """A process of the stack failed."""
 
 
+class _Candidates(list):
+    """The messages (serialised) that came for one stamp, not yet checked."""
+
+
 class _Decoded(MutableMapping):
-    """stamp -> fn(message) of one collected topic, kept as the serialised bytes until first read.
+    """stamp -> fn(message, value) of one tapped topic, for the first message of each stamp that
+    passes ``check`` (message -> (value, reason)), kept as the serialised bytes until first read.
 
     The supervisor takes seven topics a step for the KPIs and the restarts, and reads most of
     them once, after the run: deserialised in the callback they cost it about 1 ms of CPU a step,
-    on the two cores the stack steps on (issue 7)."""
+    on the two cores the stack steps on (issue 7).
 
-    def __init__(self, msg_type: type, fn: Callable[[Any], Any]) -> None:
+    Any process may publish on these topics, so what is kept passes the check of the node that
+    consumes the topic (huhr_ros.msgs, huhr_sim_bridge.convert: the same functions, not a copy of
+    their rules). A message that fails it is skipped and counted (``rejected``, ``reasons``), and
+    of two valid messages for a stamp the first stays and the second is counted (``duplicates``),
+    as in the nodes' join (huhr_ros.sync): whatever a stray publisher sends, the real message of
+    each step is the one kept, and a stamp with no valid message is simply absent. Reading a
+    stamp, or iterating, checks what it needs to (each message is decoded at most once);
+    ``newest`` checks from the newest stamp down."""
+
+    MAX_REASONS = 20
+    """Distinct rejection reasons counted one by one (the rest as 'other')."""
+
+    def __init__(self, msg_type: type, fn: Callable[[Any, Any], Any],
+                 check: Callable[[Any], tuple[Any, str]] | None = None, counted: bool = True) -> None:
         from rclpy.serialization import deserialize_message
 
         from huhr_ros.msgs import cdr_stamp_ns
 
         self._type, self._fn = msg_type, fn
+        self._check = check or (lambda m: (m, ""))
         self._deserialize, self._stamp = deserialize_message, cdr_stamp_ns
         self._items: dict[int, Any] = {}
+        self._late: list[bytes] = []  # messages for stamps already decoded: checked only for the counts
+        self.counted = counted
+        """Whether this store's counts are the topic's (several stores may keep one topic)."""
+        self.rejected = self.duplicates = 0
+        self.reasons: dict[str, int] = {}
 
     def put(self, data: bytes) -> None:
         stamp = self._stamp(data)
-        if stamp is not None:
-            self._items[stamp] = data
+        if stamp is None:
+            self._reject("too short to hold a header")
+            return
+        held = self._items.get(stamp)
+        if held is None:
+            self._items[stamp] = _Candidates((data,))
+        elif type(held) is _Candidates:
+            held.append(data)
+        else:
+            self._late.append(data)
+
+    def _reject(self, reason: str) -> None:
+        self.rejected += 1
+        key = reason if reason in self.reasons or len(self.reasons) < self.MAX_REASONS else "other"
+        self.reasons[key] = self.reasons.get(key, 0) + 1
+
+    def _decode(self, data: bytes) -> tuple[bool, Any]:
+        """(True, fn(message, value)) for a message that passes the check; (False, None), counted, else."""
+        try:
+            msg = self._deserialize(data, self._type)
+        except Exception as exc:  # bytes that are not this type's CDR: the middleware's error, whatever its class
+            self._reject(f"does not deserialise: {exc}")
+            return False, None
+        value, reason = self._check(msg)
+        if value is None:
+            self._reject(reason)
+            return False, None
+        return True, self._fn(msg, value)
+
+    def _valid(self, stamp: int) -> bool:
+        """Whether ``stamp`` has a message that passes the check (checking its messages now, in
+        arrival order, if need be); a stamp without one is forgotten."""
+        held = self._items.get(stamp, _Candidates())
+        if type(held) is not _Candidates:
+            return True
+        for i, data in enumerate(held):
+            ok, value = self._decode(data)
+            if ok:
+                self._items[stamp] = value
+                self._late.extend(held[i + 1:])
+                return True
+        self._items.pop(stamp, None)
+        return False
+
+    def newest(self, default: int) -> int:
+        """The newest stamp with a valid message, or ``default``."""
+        if not self._items:
+            return default
+        top = max(self._items)
+        if self._valid(top):
+            return top
+        return next((s for s in sorted(self._items, reverse=True) if self._valid(s)), default)
+
+    def valid_after(self, stamp: int) -> list[int]:
+        """The stamps after ``stamp`` with a valid message, in arrival order (checks only those)."""
+        return [s for s in list(self._items) if s > stamp and self._valid(s)]
+
+    def raw_stamps(self) -> list[int]:
+        """Every stamp some message came for, checked or not."""
+        return list(self._items)
+
+    def counts(self) -> dict[str, Any]:
+        """Messages skipped: ``rejected`` (with their ``reasons``) and ``duplicates``; checks every message."""
+        for s in list(self._items):
+            self._valid(s)
+        late, self._late = self._late, []
+        for data in late:
+            ok, _ = self._decode(data)
+            self.duplicates += int(ok)
+        return {"rejected": self.rejected, "duplicates": self.duplicates, "reasons": dict(self.reasons)}
+
+    def clear(self) -> None:
+        self._items.clear()
+        self._late.clear()
+        self.rejected = self.duplicates = 0
+        self.reasons.clear()
 
     def __getitem__(self, stamp: int) -> Any:
-        value = self._items[stamp]
-        if type(value) is bytes:
-            value = self._items[stamp] = self._fn(self._deserialize(value, self._type))
-        return value
+        if not self._valid(stamp):
+            raise KeyError(stamp)
+        return self._items[stamp]
 
     def __setitem__(self, stamp: int, value: Any) -> None:
         self._items[stamp] = value
@@ -129,29 +237,30 @@ class _Decoded(MutableMapping):
         del self._items[stamp]
 
     def __iter__(self) -> Iterator[int]:
-        return iter(self._items)
+        return iter([s for s in list(self._items) if self._valid(s)])
 
     def __len__(self) -> int:
-        return len(self._items)
+        return sum(1 for _ in self)
 
 
-def _collectors(graph: Any, ns: str) -> dict[str, Any]:
-    """What the supervisor keeps of each topic it listens to (WATCHED), by stamp (``_Decoded``)."""
+def _collectors(graph: Any, ns: str, params: Params, scenario: Scenario) -> dict[str, Any]:
+    """What the supervisor keeps of each topic it listens to (WATCHED), by stamp (``_Decoded``),
+    each checked as the node that consumes it checks it (the evaluation-only topics, which no node
+    consumes, for finite values)."""
     from huhr_msgs.msg import CpgState, GaitMode, HipTargets, LegContacts, ThrusterCommand
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState
 
-    data: dict[str, Any] = defaultdict(dict)
+    from huhr_ros import msgs
+    from huhr_sim_bridge import convert
 
-    def keep(name: str, msg_type: type, fn: Callable[[Any], Any], last: int | None = None) -> Callable[[bytes], None]:
-        """Every message of the topic as data[name] (only the ``last`` newest, when given)."""
-        store = data[name] = _Decoded(msg_type, fn)
+    data: dict[str, Any] = {}
 
-        def on(b: bytes) -> None:
-            store.put(b)
-            while last is not None and len(store) > last:
-                del store[next(iter(store))]
-        return on
+    def keep(name: str, msg_type: type, check: Callable[[Any], tuple[Any, str]], fn: Callable[[Any, Any], Any],
+             counted: bool = True) -> Callable[[bytes], None]:
+        """Every valid message of the topic as data[name]."""
+        store = data[name] = _Decoded(msg_type, fn, check, counted)
+        return store.put
 
     def both(a, b):
         def on(m: Any) -> None:
@@ -160,34 +269,96 @@ def _collectors(graph: Any, ns: str) -> dict[str, Any]:
         return on
 
     def fields(*names: str):
-        return lambda m: {k: np.array(getattr(m, k)) for k in names}
+        return lambda m, _v: {k: np.array(getattr(m, k)) for k in names}
 
     def collect(msg_type: type, topic: str, fn: Callable[[bytes], None]) -> None:
         graph.collect(msg_type, f"{ns}/{topic}", fn=fn, raw=True)
 
-    collect(Odometry, "sim/ground_truth", keep("truth", Odometry, lambda m: (
+    def finite(what: str, *values: Any) -> tuple[Any, str]:
+        return (True, "") if msgs.all_finite(*values) else (None, f"{what}: a value is not finite")
+
+    def truth(m: Any) -> tuple[Any, str]:
+        p, o = m.pose.pose.position, m.pose.pose.orientation
+        return finite("sim/ground_truth.pose", p.x, p.y, p.z, o.x, o.y, o.z, o.w)
+
+    def contacts(m: Any) -> tuple[Any, str]:
+        return finite("sim/leg_contacts", m.normal_force, m.tangential_force, m.slip_speed)
+
+    def mode(m: Any) -> tuple[Any, str]:  # the cpg and allocator nodes' check
+        return msgs.mode_output(m, msgs.seconds(msgs.stamp_ns(m.header.stamp)), scenario.pitches)
+
+    velocity_bound = msgs.ABSURD_VELOCITY_FACTOR * params.hip_motor.velocity_limit  # as the hip_pd and allocator nodes
+
+    def joints(m: Any) -> tuple[Any, str]:
+        return msgs.joint_reading(m, max_velocity=velocity_bound)
+
+    def thrust(m: Any) -> tuple[Any, str]:  # the bridge's check: what it would apply
+        checked = convert.thrust_from_msg(m)
+        return (checked.value if checked.ok else None), checked.reason
+
+    collect(Odometry, "sim/ground_truth", keep("truth", Odometry, truth, lambda m, _v: (
         (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z),
         (m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w))))
-    collect(GaitMode, "gait_mode", both(keep("mode", GaitMode, lambda m: (m.mode, m.wall_index)),
-                                        keep("mode_full", GaitMode, fields("mode", "wall_index", "leg_wall_pitch"), last=8)))
-    # cpg_state and hip_targets: also the whole of the last few, for a restarted cpg node (huhr_core.resume).
+    collect(GaitMode, "gait_mode", both(keep("mode", GaitMode, mode, lambda m, _v: (m.mode, m.wall_index)),
+                                        keep("mode_full", GaitMode, mode, fields("mode", "wall_index", "leg_wall_pitch"),
+                                             counted=False)))
+    # cpg_state and hip_targets: also the whole message, for a restarted cpg node (huhr_core.resume).
     # One subscription per topic: huhr run counts them to know when the recorder has subscribed too.
     cpg_fields = fields("u", "v", "stance", "cycle", "heading_error", "desired_heading")
-    collect(CpgState, "cpg_state", both(keep("cpg", CpgState, lambda m: tuple(m.stance)),
-                                        keep("cpg_full", CpgState, cpg_fields, last=8)))
-    collect(JointState, "joint_states", keep("joints", JointState, lambda m: tuple(m.position)))
-    collect(LegContacts, "sim/leg_contacts", keep("contacts", LegContacts, lambda m: (
+    collect(CpgState, "cpg_state", both(keep("cpg", CpgState, msgs.stance_and_heading_error, lambda m, _v: tuple(m.stance)),
+                                        keep("cpg_full", CpgState, msgs.stance_and_heading_error, cpg_fields, counted=False)))
+    collect(JointState, "joint_states", keep("joints", JointState, joints, lambda _m, v: tuple(v[0])))  # q in leg order
+    collect(LegContacts, "sim/leg_contacts", keep("contacts", LegContacts, contacts, lambda m, _v: (
         tuple(m.in_contact), tuple(m.normal_force), tuple(m.tangential_force), tuple(m.slip_speed))))
-    collect(HipTargets, "hip_targets", both(keep("targets", HipTargets, lambda m: tuple(m.position)), keep(
-        "targets_full", HipTargets, fields("position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta"),
-        last=8)))
-    collect(ThrusterCommand, "thrust", keep("thrust", ThrusterCommand, lambda m: (tuple(m.thrust), tuple(m.saturated))))
+    targets_fields = fields("position", "velocity", "support_angle", "swing_angle", "wall_pitch", "delta_theta")
+    collect(HipTargets, "hip_targets", both(keep("targets", HipTargets, msgs.hip_targets, lambda m, _v: tuple(m.position)),
+                                            keep("targets_full", HipTargets, msgs.hip_targets, targets_fields, counted=False)))
+    collect(ThrusterCommand, "thrust", keep("thrust", ThrusterCommand, thrust, lambda m, _v: (tuple(m.thrust), tuple(m.saturated))))
     return data
 
 
-def _arrays(data: dict[str, dict[int, Any]], scenario: Scenario) -> SimpleNamespace:
-    """Per-step arrays for huhr_bringup.kpis, over the stamps every topic has."""
+TOPICS = {"truth": "sim/ground_truth", "mode": "gait_mode", "cpg": "cpg_state", "joints": "joint_states",
+          "contacts": "sim/leg_contacts", "targets": "hip_targets", "thrust": "thrust"}
+"""The topic of each collected store that counts for it."""
+
+
+NODE_COUNTS = ("steps", "steps_dropped", "duplicate_stamps", "out_of_order", "time_resets", "join_timeouts")
+"""The /diagnostics values of a node that ``rejections.json`` gives besides its ``rejected_*``."""
+BRIDGE_COUNTS = ("steps", "lockstep_timeouts", "stale_hip_efforts", "stale_thrust", "duplicate_hip_efforts", "duplicate_thrust")
+"""... and of the bridge."""
+
+
+def write_rejections(out: Path, data: Mapping[str, Any], diags: Mapping[str, Any], bridge: Any) -> dict[str, Any]:
+    """``OUT/rejections.json``: the messages the supervisor skipped per tapped topic (``_Decoded``),
+    the rejections and join counts each node and the bridge last reported on /diagnostics; one
+    warning line per topic with skipped messages, and one for lockstep timeouts. Returns the document."""
+    import json
+
+    def numbers(values: Mapping[str, str], keys: Any) -> dict[str, int]:
+        picked = {k: v for k, v in values.items() if k.startswith("rejected_") or k in keys}
+        return {k: int(v) for k, v in picked.items() if v.lstrip("-").isdigit()}
+
+    taps = {TOPICS[k]: store.counts() for k, store in data.items() if store.counted}
+    doc = {"supervisor": taps, "nodes": {n: numbers(d.latest, NODE_COUNTS) for n, d in diags.items()},
+           "sim_bridge": numbers(bridge.latest, BRIDGE_COUNTS)}
+    (out / "rejections.json").write_text(json.dumps(doc, indent=2) + "\n")
+    for topic, c in taps.items():
+        if c["rejected"] or c["duplicates"]:
+            first = next(iter(c["reasons"]), "")
+            print(f"  huhr run: skipped {c['rejected']} {topic} messages that fail its consumers' check"
+                  + (f" (e.g. {first})" if first else "") + f" and {c['duplicates']} second ones for a stamp", flush=True)
+    timeouts = doc["sim_bridge"].get("lockstep_timeouts", 0)
+    if timeouts:
+        print(f"  huhr run: the bridge stepped {timeouts} time(s) without a step's commands, after lockstep_timeout "
+              "(see logs/sim_bridge.log)", flush=True)
+    return doc
+
+
+def _arrays(data: Mapping[str, Any], scenario: Scenario) -> SimpleNamespace:
+    """Per-step arrays for huhr_bringup.kpis, over the stamps every topic has a valid message for."""
     stamps = sorted(set.intersection(*(set(data[k]) for k in ("truth", "mode", "cpg", "joints", "contacts", "thrust", "targets"))))
+    if not stamps:
+        raise RunError("no step has a valid message on every topic the KPIs need (see rejections.json and logs/)")
     t = np.array(stamps, dtype=float) / 1e9
     contacts = [data["contacts"][s] for s in stamps]
     return SimpleNamespace(
@@ -228,9 +399,10 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     env = dict(os.environ)
     common = {"params_file": params.source, "scenario": scenario.source}
     graph = Graph("huhr_run", executor="events")  # it only collects: a fraction of the CPU (huhr_ros.processes)
-    data = _collectors(graph, namespace)
+    data = _collectors(graph, namespace, params, scenario)
     diags = {name: DiagnosticsWatch(graph, f"{namespace}/{name}") for name in NODES}
     recorder_diag = DiagnosticsWatch(graph, f"{namespace}/recorder")
+    bridge_diag = DiagnosticsWatch(graph, f"{namespace}/sim_bridge")
     yaw_pub = graph.publisher(Float64, f"{namespace}/desired_yaw")
     procs: dict[str, Any] = {}
     supervisor: _Supervisor | None = None
@@ -238,7 +410,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
         procs["sim_bridge"] = NodeProcess("huhr_sim_bridge.bridge_node", logs / "sim_bridge.log", namespace, {
             **common, "mode": "lockstep", "duration": float(scenario.duration), "seed": scenario.seed,
             "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0,
-            "lockstep_timeout": NORMAL_LOCKSTEP_TIMEOUT}, env)
+            "lockstep_timeout": STARTUP_LOCKSTEP_TIMEOUT}, env)
         reset = graph.node.create_client(Trigger, f"{namespace}/reset")
         pause = graph.node.create_client(Trigger, f"{namespace}/pause")
         resume = graph.node.create_client(Trigger, f"{namespace}/resume")
@@ -265,6 +437,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
             d.clear()  # (the step 0 before the reset)
         if not _call(graph, reset):
             raise RunError("sim_bridge: reset failed")
+        supervisor.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT)
         period_ns = round(params.control.period * 1e9)
         started = time.monotonic()
         # a bar on a terminal; in a log (CI) a line every 10 s
@@ -272,9 +445,9 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
                    mininterval=1.0 if sys.stdout.isatty() else 10.0, bar_format="{l_bar}{bar}| {n:.1f}/{total:g} s [{elapsed}, {rate_fmt}]")
         while procs["sim_bridge"].running():
             graph.spin_for(0.05)
-            now = max(data["truth"], default=0) / 1e9
+            now = data["truth"].newest(0) / 1e9
             supervisor.check(now)
-            if commands and max(data["truth"], default=0) + period_ns >= round(commands[0][0] * 1e9):  # paused there (pause_at)
+            if commands and data["truth"].newest(0) + period_ns >= round(commands[0][0] * 1e9):  # paused there (pause_at)
                 _quiesce(graph, _pause(graph, pause), data, recorder_diag if recording else None, namespace,
                          supervisor.recorder_missed)
                 yaw_pub.publish(Float64(data=float(commands[0][1])))
@@ -300,6 +473,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     failed = {n: c for n, c in codes.items() if c not in (0, -2, 130) and not (c == -9 and n in killed_last)}
     if failed:
         raise RunError("; ".join(f"{n}: exited with status {c} (see logs/{n}.log)" for n, c in failed.items()))
+    write_rejections(out, data, diags, bridge_diag)
     run = _arrays(data, scenario)
     table = compute(run, params, scenario)
     table["wall_time_s"] = wall
@@ -363,8 +537,8 @@ def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]],
     command sent now lands between two steps, in the run and in the bag (its log time is that step's
     sim time), and ``huhr replay`` can send it at the same point. ``recorder_missed``: thrust
     messages a restarted recorder cannot have (sent before it subscribed)."""
-    last = paused_at if paused_at is not None else max(data["truth"], default=0)
-    graph.spin_until(lambda: max(data["thrust"], default=-1) >= last, 5.0)
+    last = paused_at if paused_at is not None else data["truth"].newest(0)
+    graph.spin_until(lambda: data["thrust"].newest(-1) >= last, 5.0)
     if recorder is not None:
         graph.spin_until(lambda: recorder.count(f"{namespace}/thrust") >= len(data["thrust"]) - recorder_missed, 5.0)
 
@@ -477,7 +651,8 @@ class _Supervisor:
         if name != "cpg":
             return True
         back_ns = round(back * 1e9)
-        return any(s > back_ns and np.any(m["velocity"] != 0.0) for s, m in self.data["targets_full"].items())
+        targets = self.data["targets_full"]
+        return any(np.any(targets[s]["velocity"] != 0.0) for s in targets.valid_after(back_ns))
 
     def _resume_wait(self) -> dict[str, int]:
         """The subscriptions a restarted cpg node waits for: the stack's consumers of its outputs, the
@@ -491,14 +666,14 @@ class _Supervisor:
         cpg node (huhr_core.resume); None when it died before its first output (it starts afresh)."""
         from huhr_core import resume
 
-        full = self.data["cpg_full"]
-        stamps = set(full) & set(self.data["targets_full"])
-        if not stamps:
+        full, targets = self.data["cpg_full"], self.data["targets_full"]
+        both = sorted(set(full.raw_stamps()) & set(targets.raw_stamps()), reverse=True)
+        stamp = next((s for s in both if s in full and s in targets), None)  # the newest valid in both
+        if stamp is None:
             print("  huhr run: the cpg node died before its first output: it starts afresh", flush=True)
             return None
-        stamp = max(stamps)
         path = self.logs / f"cpg_resume.{attempt}.yaml"
-        resume.write(path, stamp, self.last_yaw, {**full[stamp], **self.data["targets_full"][stamp]})
+        resume.write(path, stamp, self.last_yaw, {**full[stamp], **targets[stamp]})
         return str(path)
 
     def _mode_file(self, attempt: int) -> str | None:
@@ -506,9 +681,9 @@ class _Supervisor:
         from huhr_core import resume
 
         full = self.data["mode_full"]
-        if not full:
+        stamp = full.newest(-1)
+        if stamp < 0:
             return None
-        stamp = max(full)
         m = full[stamp]
         path = self.logs / f"mode_resume.{attempt}.yaml"
         resume.write_mode(path, stamp, int(m["mode"]), int(m["wall_index"]), m["leg_wall_pitch"])
@@ -541,7 +716,7 @@ class _Supervisor:
     def _back_at(self, name: str, event: Any) -> float | None:
         died_ns = round(event.died_at * 1e9)
         if name in OUTPUTS:
-            later = [s for s in self.data[OUTPUTS[name]] if s > died_ns]
+            later = self.data[OUTPUTS[name]].valid_after(died_ns)
             # whole: every topic of the step as well, so that the restarted node's first step in the
             # run's record is the one it is back at
             whole = [s for s in later if all(s in self.data[k] for k in STEP_TOPICS)]
@@ -553,7 +728,7 @@ class _Supervisor:
             back = self.recorder_diag.count(f"{self.namespace}/thrust") > 0
         else:
             back = bool(self.diags[name].latest) and self.diags[name].count("steps") > 0
-        return max(self.data["truth"], default=0) / 1e9 if back else None
+        return self.data["truth"].newest(0) / 1e9 if back else None
 
     def set_bridge(self, **values: float) -> None:
         """Set parameters of the bridge (lockstep_timeout, min_step_wall, pause_at)."""
