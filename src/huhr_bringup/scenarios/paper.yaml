@@ -10,8 +10,8 @@ desired_yaw: 0.0
 current: [0.0, 0.0, 0.0]
 seed: 0
 duration: 70.0
-expect:                       # the paper's figures (Sec. IV) and issue 4's acceptance
-  yaw_error_final_rad: 0.2
-  transition_duration_s: 10.0
+expect:                       # the paper's figures (Sec. IV): judged on the worst of seeds 0-7
+  yaw_error_final_rad: 0.1
+  transition_duration_s: 6.0
   climb_height_m: 1.8
   max_stance_slip_ratio: 0.05

@@ -71,7 +71,7 @@ def c1_from_range(distance: float, pitch_change: float, relative_pitch: float, h
 
 def c2_threshold(pitch_threshold: float, pitch_change: float, rear_legs_at: float) -> float:
     """vartheta for a change in pitch Delta: at most (1 - rear_legs_at) |Delta|, so that c2 comes no
-    earlier than the rear legs' plane change (vartheta itself from 23 degrees at the defaults)."""
+    earlier than the rear legs' plane change (vartheta itself once |Delta| >= vartheta / (1 - rear_legs_at))."""
     return min(pitch_threshold, (1.0 - rear_legs_at) * abs(pitch_change))
 
 

@@ -111,10 +111,10 @@ def test_c1_at_a_wall_is_21_as_printed(params) -> None:
     assert abs(crease_distance(0.4, wall, 0.02, params.ride_height) - 0.4 * math.cos(0.02)) < 1e-15
 
 
-@pytest.mark.parametrize(("degrees", "vartheta"), [(10.0, 0.0436), (20.0, 0.0873), (30.0, 0.1), (90.0, 0.1)])
+@pytest.mark.parametrize(("degrees", "vartheta"), [(10.0, 0.0436), (20.0, 0.0873), (30.0, 0.1309), (60.0, 0.2618), (90.0, 0.3)])
 def test_c2_band_on_shallow_slopes(params, degrees: float, vartheta: float) -> None:
     """c2's band shrinks with the change in pitch, so that c2 comes no earlier than the rear legs
-    take the new plane; from 23 degrees on it is vartheta of the parameter file."""
+    take the new plane; from 69 degrees on it is vartheta of the parameter file."""
     s = params.switching
     change = math.radians(degrees)
     band = c2_threshold(s.pitch_threshold, change, s.rear_legs_at)
