@@ -84,9 +84,10 @@
       yaw_gain: 2.0                   # N m/rad, thrusters' yaw moment -gain * heading error, beyond the paper (0 = paper); chosen (README, "Against stance slip")
     switching:
       distance_threshold: 0.5         # D of (21), m, chosen: front legs reach a 45-90 deg plane here
-      pitch_threshold: 0.1            # vartheta of (21), rad, chosen
+      pitch_threshold: 0.3            # vartheta of (21), rad, chosen: c2 while the pitch still rises fast (about 0.7 rad/s at a wall); at 0.1 (0.2) it sat at the peak of that rise (1.34-1.47 rad) and the transition took 3 or 5 s by luck (README, "Decisions")
       pitch_rise: 0.15                # rad, c1 fallback without range sensor (Sec. IV), chosen: 1.5x the largest 2 s rise on the floor (0.10, in the initial turn); the front legs at a wall kick the pitch by 0.15-0.3
       pitch_rise_window: 2.0          # s, window of that pitch-rise detector, chosen
+      pitch_rise_fraction: 0.5        # -, the pitch-rise threshold is at most this fraction of the next plane's change in pitch (0.087 rad at 10 deg), chosen
       middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
       rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen
     safety:
