@@ -130,18 +130,19 @@ def test_a_perturbed_gain_is_caught_far_beyond_the_bounds_and_noise_is_not_repor
 
 
 def test_a_decision_flipped_within_noise_is_named_on_the_first_line(tmp_path: Path) -> None:
-    """c2 of (21) comes within 3.1e-5 rad of vartheta once in yaw_step (at t = 12.24 s, on the
-    wall). With vartheta a few ULP below that step's |theta - theta_bar|, c2 flips there and
-    nowhere else, as a CPU's last bits could flip it: the replay's first line names the decision,
-    the step and its margin, instead of a table of differences."""
+    """c2 of (21) comes closest to vartheta once in yaw_step, on the wall, where c2 only reports.
+    With vartheta moved to a few ULP on the other side of that step's |theta - theta_bar|, c2
+    flips there and nowhere else (every other step lies farther from vartheta), as a CPU's last
+    bits could flip it: the replay's first line names the decision, the step and its margin,
+    instead of a table of differences."""
     from huhr_bringup.edges import Edges
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
 
     scenario = load_scenario(str(GOLDEN / "yaw_step" / "scenario.yaml"))
     c2 = [e for e in Edges(read_run(GOLDEN / "yaw_step"), load_params(), scenario.pitches).closest() if e.decision.startswith("c2")][0]
-    assert c2.value < c2.threshold and c2.margin > 1e-6  # c2 holds there, well clear of rounding
-    vartheta = c2.value - 3e-15
+    assert c2.margin > 1e-6 and c2.t_ns > 10 * 10**9  # well clear of rounding, on the wall
+    vartheta = c2.value - 3e-15 if c2.value < c2.threshold else c2.value + 3e-15
     proc = _huhr("replay", str(GOLDEN / "yaw_step"), "--in-process", "--set", f"switching.pitch_threshold={vartheta!r}",
                  "--out", str(tmp_path))
     assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stdout[-4000:] + proc.stderr[-4000:]

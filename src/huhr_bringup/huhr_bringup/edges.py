@@ -8,18 +8,22 @@ branch. This module measures, from the bag alone, the *margin* of every decision
 the distance of its input from its threshold.
 
 - ``stance[i]``, ``cycle[i]`` (cpg_state): a_i of (6) is v_i <= 0, so the margin is |v_i|;
-- ``c1`` with a range sensor: |d - D| (d is the recorded range, so its bits are the same anywhere:
-  the margin is reported but cannot be crossed by rounding); without one, the pitch rise of
-  huhr_core.switching.PitchChangeDetector against ``switching.pitch_rise``;
-- ``c2``: | |theta - theta_bar| - vartheta | (21);
+- ``c1`` with a range sensor: the distance to the line where the planes meet, worked out from the
+  range d and the pitch, against its threshold (huhr_core.switching.c1_from_range); on the last
+  plane the recorded d against D (its bits are the same anywhere: the margin is reported but
+  cannot be crossed by rounding); without a range sensor, the pitch rise of
+  huhr_core.switching.PitchChangeDetector against its rise;
+- ``c2``: | |theta - theta_bar| - vartheta_k | (21), vartheta_k sized to the change in pitch;
 - ``leg_wall_pitch`` of the middle and rear legs in a transition: the body pitch against
   ``switching.middle_legs_at`` and ``rear_legs_at`` of the way to the next plane (huhr_core.mode);
 - ``saturated[j]`` (thrust): | |T_j| - limit (1 - 1e-9) | (huhr_core.allocation).
 
 The mode switcher's decisions are recomputed with huhr_core's ModeSwitcher on the bag's IMU and
-range, as the node computes them. ``huhr golden list`` prints the closest edge of each golden
-bag; ``huhr replay`` names the decision behind the first discrete field that flips, with its
-margin, so that a flip by noise is told from a change of behaviour.
+range, as the node computes them, and read from its record of each decision's input and
+threshold (``ModeSwitcher.last``), so the margins follow the rules wherever they change.
+``huhr golden list`` prints the closest edge of each golden bag; ``huhr replay`` names the
+decision behind the first discrete field that flips, with its margin, so that a flip by noise is
+told from a change of behaviour.
 """
 
 from __future__ import annotations
@@ -33,9 +37,8 @@ import numpy as np
 from huhr_bringup.bagdata import RunBag, decode
 from huhr_core.attitude import body_attitude
 from huhr_core.geometry import FRONT_LEGS
-from huhr_core.mode import MIDDLE_LEGS, REAR_LEGS, TRANSITION, ModeSwitcher
+from huhr_core.mode import MIDDLE_LEGS, REAR_LEGS, ModeSwitcher
 from huhr_core.params import Params
-from huhr_core.switching import c1
 from huhr_ros import msgs
 
 NOISE = 1e-9
@@ -92,8 +95,8 @@ class Edges:
 
     def _mode_margins(self) -> dict[int, _Step]:
         """The mode switcher run on the bag's IMU and range, as the node runs it, with the margin
-        of c1, c2 and the legs' plane at each step that has an IMU sample."""
-        s = self.params.switching
+        of c1, c2 and the legs' plane at each step that has an IMU sample (ModeSwitcher.last: the
+        inputs and thresholds of its decisions)."""
         switcher = ModeSwitcher(self.params, self.pitches)
         out: dict[int, _Step] = {}
         for stamp in self.run.steps:
@@ -106,33 +109,24 @@ class Edges:
             if self.use_range:
                 r = self._decode("wall_distance", stamp)
                 d = None if r is None else msgs.range_distance(r)[0]
-            k, mode = switcher.k, switcher.mode
-            has_next = k + 1 < len(self.pitches)
-            target = self.pitches[k + 1] if has_next else self.pitches[k]
-            start = self.pitches[k]
-            step = _Step()
-            off = abs(pitch - target)
-            step.c2 = Edge("c2 of (21)", stamp, off, s.pitch_threshold,
-                           f"|theta - theta_bar| = {off:.17g} rad, vartheta = {s.pitch_threshold:.17g} rad")
-            sig1 = False
-            if d is not None:
-                sig1 = c1(d, s.distance_threshold)
-                step.c1 = Edge("c1 of (21)", stamp, d, s.distance_threshold, f"d = {d:.17g} m, D = {s.distance_threshold:g} m",
-                               computed=False)
-            out[stamp] = step
             switcher.update(stamp / 1e9, pitch, d)
-            if d is None:
-                excess = switcher.detector.excess
-                step.c1 = Edge("c1 (the pitch-rise detector of Sec. IV)", stamp, excess + s.pitch_rise, s.pitch_rise,
-                               f"pitch rise {excess + s.pitch_rise:.17g} rad, switching.pitch_rise = {s.pitch_rise:.17g} rad")
-                sig1 = excess > 0
-            if mode == TRANSITION or (has_next and sig1):
+            last = switcher.last
+            assert last is not None
+            step = _Step()
+            c1 = last.c1
+            name = "c1 (the pitch-rise detector of Sec. IV)" if d is None else "c1 of (21)"
+            step.c1 = Edge(name, stamp, c1.value, c1.threshold, f"{c1.what} = {c1.value:.17g}, threshold {c1.threshold:.17g}",
+                           computed=c1.what != "range d")
+            c2 = last.c2
+            step.c2 = Edge("c2 of (21)", stamp, c2.value, c2.threshold,
+                           f"{c2.what} = {c2.value:.17g} rad, vartheta = {c2.threshold:.17g} rad")
+            if last.legs is not None:
                 step.legs = {}
-                for legs, frac in ((MIDDLE_LEGS, s.middle_legs_at), (REAR_LEGS, s.rear_legs_at)):
-                    level = start + frac * (target - start)
+                for legs, e in zip((MIDDLE_LEGS, REAR_LEGS), last.legs):
                     for leg in legs:
-                        step.legs[leg] = Edge(f"leg {leg + 1}'s plane", stamp, pitch, level,
-                                              f"theta = {pitch:.17g} rad against {level:.17g} rad")
+                        step.legs[leg] = Edge(f"leg {leg + 1}'s plane", stamp, e.value, e.threshold,
+                                              f"theta = {e.value:.17g} rad against {e.threshold:.17g} rad")
+            out[stamp] = step
         return out
 
     # --- one decision at one step ---

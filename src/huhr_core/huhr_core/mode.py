@@ -27,7 +27,16 @@ from numpy.typing import NDArray
 
 from huhr_core.geometry import FRONT_LEGS, N_LEGS
 from huhr_core.params import Params
-from huhr_core.switching import PitchChangeDetector, c1, c1_crease_threshold, c1_from_range, c2, c2_threshold, pitch_rise_threshold
+from huhr_core.switching import (
+    PitchChangeDetector,
+    c1,
+    c1_crease_threshold,
+    c1_from_range,
+    c2,
+    c2_threshold,
+    crease_distance,
+    pitch_rise_threshold,
+)
 
 CLIMB = 0
 TRANSITION = 1
@@ -35,6 +44,26 @@ MIDDLE_LEGS = (2, 3)
 REAR_LEGS = (4, 5)
 PITCH_MATCH = 1e-9
 """rad: a plane pitch read back (a GaitMode, a resume file) must equal the scenario's to this."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One threshold decision of an update: its input, the threshold, and what the input is."""
+
+    what: str
+    value: float
+    threshold: float
+
+
+@dataclass(frozen=True)
+class Decisions:
+    """The inputs and thresholds of the decisions of the last :meth:`ModeSwitcher.update`, for
+    measuring how close a run comes to their edges (huhr_bringup.edges). ``legs``: the pitch
+    levels at which the middle and rear legs take the next plane, when the transition branch ran."""
+
+    c1: Decision
+    c2: Decision
+    legs: tuple[Decision, Decision] | None
 
 
 @dataclass(frozen=True)
@@ -72,6 +101,8 @@ class ModeSwitcher:
         self.k = 0
         self.mode = CLIMB
         self.legs = np.full(N_LEGS, self.pitches[0])
+        self.last: Decisions | None = None
+        """The inputs and thresholds of the last update's decisions."""
         self.set_params(params)
         self.detector = PitchChangeDetector(self._rise[0], params.switching.pitch_rise_window)
 
@@ -112,18 +143,26 @@ class ModeSwitcher:
         step = min(self.k, len(self._change) - 1)  # on the last plane: its own thresholds, unused
         if distance is None:
             sig1 = rising
+            d1 = Decision("pitch rise", self.detector.excess + self.detector.rise, self.detector.rise)
         elif has_next:
             relative = pitch - self.pitches[self.k]  # epsilon: the nose above plane k
             sig1 = c1_from_range(distance, self._change[step], relative, self.params.ride_height, self._c1_threshold[step])
+            d1 = Decision("crease distance s", crease_distance(distance, self._change[step], relative, self.params.ride_height),
+                          self._c1_threshold[step])
         else:  # no plane ahead: (21) as printed, reported only
             sig1 = c1(distance, s.distance_threshold)
+            d1 = Decision("range d", distance, s.distance_threshold)
         target = self.pitches[self.k + 1] if has_next else self.pitches[self.k]
-        sig2 = c2(pitch, target, self._c2_threshold[step] if has_next else s.pitch_threshold)
+        vartheta = self._c2_threshold[step] if has_next else s.pitch_threshold
+        sig2 = c2(pitch, target, vartheta)
+        legs = None
         if self.mode == CLIMB and has_next and sig1:
             self.mode = TRANSITION
             self.legs[list(FRONT_LEGS)] = target
         if self.mode == TRANSITION:
             start = self.pitches[self.k]
+            legs = (Decision("pitch", pitch, start + s.middle_legs_at * (target - start)),
+                    Decision("pitch", pitch, start + s.rear_legs_at * (target - start)))
             if pitch >= start + s.middle_legs_at * (target - start):
                 self.legs[list(MIDDLE_LEGS)] = target
             if pitch >= start + s.rear_legs_at * (target - start):
@@ -134,6 +173,7 @@ class ModeSwitcher:
                 self.legs[:] = target
                 self.detector = PitchChangeDetector(self._rise[min(self.k, len(self._rise) - 1)], s.pitch_rise_window)
         wall = self.k + 1 if self.mode == TRANSITION else self.k
+        self.last = Decisions(d1, Decision("|theta - theta_bar|", abs(pitch - target), vartheta), legs)
         return ModeOutput(
             t=t,
             mode=self.mode,
