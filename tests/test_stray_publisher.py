@@ -202,7 +202,7 @@ def test_a_flood_of_garbage_on_the_inputs_changes_nothing_in_the_run(tmp_path: P
     # the KPIs, byte for byte those of the run without the flood, over every step
     assert (out / "kpis.json").read_text() == (tmp_path / "base" / "kpis.json").read_text()
     kpis = json.loads((out / "kpis.json").read_text())
-    assert kpis["steps_evaluated"] == steps and kpis["success"] is True, kpis  # on the wall, 0.5 m up (0.83 in process)
+    assert kpis["steps_evaluated"] == steps and kpis["success"] is True, kpis  # on the wall, at least 0.5 m up (its expect)
 
     # every garbage message rejected and counted, by every consumer: none lost, none let through
     rejections = json.loads((out / "rejections.json").read_text())
