@@ -19,6 +19,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>huhr_core</exec_depend>
+  <exec_depend>huhr_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- MuJoCo (PyPI: mujoco) has no rosdep key we rely on; it is installed from
        requirements/requirements.txt by `make setup`. Offscreen rendering uses

@@ -16,7 +16,7 @@ PACKAGES = {
     "huhr_msgs": ("ament_cmake", {"std_msgs", "geometry_msgs", "rosidl_default_runtime"}),
     "huhr_cpg": ("ament_python", {"huhr_msgs", "huhr_core", "huhr_ros", "python3-numpy", "rclpy", "sensor_msgs", "std_msgs"}),
     "huhr_allocator": ("ament_python", {"huhr_msgs", "huhr_core", "huhr_ros", "python3-numpy", "rclpy", "sensor_msgs", "std_msgs"}),
-    "huhr_sim_bridge": ("ament_python", {"huhr_msgs", "python3-numpy", "rclpy", "std_msgs"}),
+    "huhr_sim_bridge": ("ament_python", {"huhr_msgs", "huhr_core", "huhr_ros", "python3-numpy", "rclpy", "std_msgs"}),
     "src/huhr_core": ("ament_python", {"python3-numpy", "python3-scipy", "python3-yaml"}),
     "src/huhr_ros": (
         "ament_python",

@@ -54,7 +54,6 @@ an empty field: that command never came).
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from collections import deque
@@ -69,9 +68,8 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.duration import Duration
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, Range
 from std_srvs.srv import Trigger
@@ -80,6 +78,8 @@ from huhr_core.errors import HuhrError, ParameterError
 from huhr_core.silence import ends_silence
 from huhr_msgs.msg import HipEfforts, LegContacts, ThrusterCommand
 from huhr_sim_bridge import convert
+from huhr_ros import qos
+from huhr_ros.executors import make_executor
 from huhr_sim_bridge.hold import CommandHold
 
 NODE_NAME = "sim_bridge"
@@ -99,17 +99,15 @@ COMMAND_TOPICS = ("hip_efforts", "thrust")
 RUNTIME_PARAMETERS = ("lockstep_timeout", "min_step_wall", "pause_at")
 """The parameters that may be set while running (their ranges: the parameter table's descriptors)."""
 
-QOS_RELIABLE_10 = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
-)
-"""Sensors, evaluation topics, /clock and /diagnostics: reliable, volatile, keep last 10."""
-QOS_COMMANDS = QoSProfile(
-    history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
-)
+QOS_PUBLISH = qos.CONTROL
+"""Sensors, evaluation topics, /clock and /diagnostics: reliable, volatile, keep last
+huhr_ros.qos.WRITER_DEPTH (a reader that lags, such as the supervisor on a loaded machine, loses
+nothing)."""
+QOS_COMMANDS = qos.INPUT
 """The subscriptions to the commands: the same, keep all. A keep-last history is shared by every
 publisher of a topic: a second process flooding ``thrust`` can push the allocator's command for
-a step out of it, and the bridge would wait ``lockstep_timeout`` for a command that came (the
-measurement is in huhr_ros.qos, which this package does not depend on)."""
+a step out of it, and the bridge would wait ``lockstep_timeout`` for a command that came
+(huhr_ros.qos)."""
 
 
 # --- parameters --------------------------------------------------------------------------------
@@ -209,8 +207,9 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
         ),
         "wait_for_controller": (
             10.0,
-            d(ParameterType.PARAMETER_DOUBLE, "lockstep mode: wall seconds to wait at start for publishers on hip_efforts and thrust "
-              "and a subscriber on imu or joint_states; 0 starts at once", floating_point_range=_float_range(0.0, 3600.0)),
+            d(ParameterType.PARAMETER_DOUBLE, "wall seconds to wait at start for publishers on hip_efforts and thrust "
+              "and a subscriber on imu or joint_states (both modes: the physics does not run ahead of its controller); "
+              "0 starts at once", floating_point_range=_float_range(0.0, 3600.0)),
             "must be a float in s (write 5.0, not 5)", "must lie in [0, 3600] s",
         ),
         "diagnostics_period": (
@@ -369,7 +368,7 @@ class SimBridge(Node):
         except ValueError as exc:
             raise ParameterError(params.source, "control.period", str(exc)) from None
 
-        q = QOS_RELIABLE_10
+        q = QOS_PUBLISH
         self._pub_clock = self.create_publisher(Clock, "/clock", q) if cfg.publish_clock else None
         self._pub_imu = self.create_publisher(Imu, "imu", q)
         self._pub_joints = self.create_publisher(JointState, "joint_states", q)
@@ -724,8 +723,7 @@ class SimBridge(Node):
     def run(self, executor: Executor) -> int:
         """Step until ``duration`` (then return 0) or until the context shuts down."""
         cfg = self.cfg
-        if self.lockstep:
-            self._wait_for_controller(executor)
+        self._wait_for_controller(executor)
         self._pending_efforts = self._pending_thrust = None  # anything before the start is stale
         tick = self._period_ns / 1e9 / cfg.real_time_factor
         deadline = started = 0.0
@@ -782,21 +780,6 @@ class SimBridge(Node):
         while rclpy.ok(context=self.context) and time.monotonic() < linger:
             executor.spin_once(timeout_sec=max(0.0, linger - time.monotonic()))
         return 0
-
-
-def make_executor() -> Executor:
-    """The executor the bridge spins: rclpy's events executor (C++; a fraction of the
-    SingleThreadedExecutor's per-callback cost), or that one with ``HUHR_EXECUTOR=single`` or where
-    rclpy has none. Both run the callbacks one at a time on this thread. The same choice as
-    huhr_ros.executors (which this package does not depend on); the loop above only uses spin_once."""
-    if os.environ.get("HUHR_EXECUTOR", "events") != "single":
-        try:
-            from rclpy.experimental import EventsExecutor
-        except ImportError:
-            pass
-        else:
-            return EventsExecutor()
-    return SingleThreadedExecutor()
 
 
 def main(args: list[str] | None = None) -> int:

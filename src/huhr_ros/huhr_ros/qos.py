@@ -1,8 +1,16 @@
 """QoS profiles of the HUHR topics.
 
-Every publisher is reliable, volatile, keep last 10: the profile of the sim bridge's topics (and
-of ``ros2 topic pub``'s default), so every publisher and subscription of the graph is compatible.
+Every publisher is reliable, volatile, keep last :data:`WRITER_DEPTH` (the sim bridge's topics
+too), so every publisher and subscription of the graph is compatible (``ros2 topic pub``'s
+default, reliable volatile keep last 10, matches as well: the depth is not part of matching).
 Reliable matters in lockstep: the bridge steps only after the commands of a step arrive.
+
+**Writers keep 1,000 samples.** A reliable writer holds its last N samples for the readers that
+have not acknowledged them; a reader that falls more than N behind loses the oldest, however
+reliable. The controllers are paced by the lockstep, but the supervisor, the recorder and the
+tests read every step without pacing it, and on a loaded machine they lag: at load 14, a test's
+ground-truth reader lost 18 of 1,250 samples from a keep-last-10 writer. 1,000 samples are 20 s
+of 20 ms steps, for a few hundred kB per writer.
 
 **Subscriptions keep all** (:data:`INPUT`, :func:`keep_all`). A reader's keep-last history is
 shared by every publisher of its topic: a second process that floods a topic pushes the real
@@ -33,6 +41,9 @@ from __future__ import annotations
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 DEPTH = 10
+"""The history of the operator and diagnostics topics."""
+WRITER_DEPTH = 1000
+"""The history of every sensor, controller and evaluation publisher (module docstring)."""
 
 
 def _reliable(depth: int = DEPTH) -> QoSProfile:
@@ -47,9 +58,9 @@ def keep_all(profile: QoSProfile) -> QoSProfile:
                       durability=profile.durability)
 
 
-CONTROL = _reliable()
-"""Publishers of the sensors (imu, joint_states, wall_distance) and of the controller topics
-(gait_mode, cpg_state, hip_targets, hip_efforts, thrust)."""
+CONTROL = _reliable(WRITER_DEPTH)
+"""Publishers of the sensors (imu, joint_states, wall_distance), /clock, the evaluation topics
+and the controller topics (gait_mode, cpg_state, hip_targets, hip_efforts, thrust)."""
 
 INPUT = keep_all(CONTROL)
 """Subscriptions to those topics and to /clock: reliable, volatile, keep all."""
