@@ -34,23 +34,27 @@ heading filter and slew of (19) from its heading_error and desired_heading, the 
 angles from its targets, and the first step repeats those targets exactly. It goes
 on repeating them (the network frozen) until ``hip_targets`` and ``cpg_state`` have the
 subscriptions ``resume_wait_hip_targets`` / ``resume_wait_cpg_state`` ask for (``huhr run`` passes
-the number of consumers its stack has) and every one of them has acknowledged what was sent, at
-most RESUME_WAIT_MAX_S of sim time: a consumer that discovers the new publisher late would
+the number of consumers its stack has) and, with ``resume_go``, a message on ``~/resume_go`` says
+so, at most RESUME_WAIT_MAX_S of sim time: a consumer that discovers the new publisher late would
 otherwise miss the held step and see the gait jump ahead. The subscription count is the writer's
-side of the discovery, which may come before the reader's, and a reader does not take what comes
-from a writer it has not matched; an acknowledgement comes from the reader, once it has matched
-this writer too, so that it takes the step that ends the hold, which repeats the targets once more.
+side of the discovery, which may come before the reader's, and a reader takes nothing from a
+writer it has not matched; ``huhr run`` sends ``resume_go`` (std_msgs/Int64, latched: reliable,
+transient local) once it has received a held step, with that step's stamp: the hold ends only when
+a consumer has shown, on its own side, that it takes the held targets. A message whose stamp is not
+after the resumed state's (one latched for an earlier restart) does not count. The step that ends
+the hold repeats the targets once more.
 
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
   subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64),
               joint_states (sensor_msgs/JointState) and thrust (huhr_msgs/ThrusterCommand) for the
-              watchdog only, /clock
+              watchdog only, /clock; after a restart with resume_go, ~/resume_go (std_msgs/Int64, latched)
   publishes   cpg_state (huhr_msgs/CpgState), hip_targets (huhr_msgs/HipTargets), /diagnostics
 
 Parameters:
   scenario (string, read-only, default "paper"): scenario name or file (plane pitches, desired yaw).
   resume_from (string, read-only, default ""): a resume file (huhr_core.resume); empty: start fresh.
   resume_wait_hip_targets, resume_wait_cpg_state (int, read-only, default 0): see above.
+  resume_go (bool, read-only, default false): with resume_from, hold until ~/resume_go says so (see above).
 """
 
 from __future__ import annotations
@@ -60,9 +64,9 @@ import sys
 from dataclasses import replace
 
 import numpy as np
-from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Int64
 
 from huhr_core import resume
 from huhr_core.angles import wrap_to_pi
@@ -79,6 +83,9 @@ from huhr_ros.sync import Joined
 
 RESUME_WAIT_MAX_S = 5.0
 """Sim seconds a resumed cpg node holds its targets at most while its consumers connect."""
+RESUME_GO_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""``~/resume_go``: latched, so that a node that subscribes after it was sent gets it (huhr run sends with the same QoS)."""
 
 
 class CpgNode(ControllerNode):
@@ -104,10 +111,16 @@ class CpgNode(ControllerNode):
             for topic in ("hip_targets", "cpg_state")
         }
         self._resume_since: int | None = None
+        wait_go = bool(declare_node_parameter(
+            self, "resume_go", False, "after a restart, also hold the resumed targets until ~/resume_go carries a stamp after "
+            "the resumed state's (huhr run sends it once it has received a held step)"))
+        self._go = not (resume_file and wait_go)
         if resume_file:
             saved = resume.load(resume_file)
             self._held = resume.apply(saved, self.planner)
             self.desired_yaw = self._wrap(saved.desired_yaw)
+            if not self._go:
+                self.create_subscription(Int64, "~/resume_go", lambda m, after=saved.stamp_ns: self._on_go(m, after), RESUME_GO_QOS)
             self.get_logger().info(f"re-synchronised from {resume_file}: the state of t = {self.planner.last_t:.9g} s, "
                                    f"desired yaw {self.desired_yaw:g} rad")
         self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
@@ -125,21 +138,22 @@ class CpgNode(ControllerNode):
             f"scenario {self.scenario.name!r}, desired yaw {self.desired_yaw:g} rad, omega {self.params.cpg.omega:g} Hz; "
             f"params {self.robot.file}")
 
+    def _on_go(self, msg: Int64, after_ns: int) -> None:
+        if msg.data > after_ns:
+            self._go = True
+
     def _consumers_back(self, t_ns: int) -> bool:
         """Whether the resumed targets may give way to the gait: the outputs have the subscriptions
-        ``resume_wait_*`` asks for and each has acknowledged the held steps sent so far (a consumer
-        not matched yet would miss the held step and see the gait jump ahead), or RESUME_WAIT_MAX_S
-        of sim time have passed. Asked before the step's held targets go out, which each of them
-        then takes."""
+        ``resume_wait_*`` asks for (a consumer not matched yet would miss the held step and see the
+        gait jump ahead) and, with ``resume_go``, huhr run has received a held step; or
+        RESUME_WAIT_MAX_S of sim time have passed."""
         self._resume_since = t_ns if self._resume_since is None else self._resume_since
         counts = {"hip_targets": self.pub_targets.get_subscription_count(), "cpg_state": self.pub_state.get_subscription_count()}
-        now = Duration(seconds=0)  # ask, do not wait
-        if all(counts[t] >= n for t, n in self._resume_wait.items()) and all(
-                pub.wait_for_all_acked(now) for pub in (self.pub_targets, self.pub_state)):
+        if all(counts[t] >= n for t, n in self._resume_wait.items()) and self._go:
             return True
         if t_ns - self._resume_since >= RESUME_WAIT_MAX_S * 1e9:
             self.get_logger().warning(f"resumed: after {RESUME_WAIT_MAX_S:g} s the outputs have {counts} subscriptions (waiting for "
-                                      f"{self._resume_wait}, each acknowledging what was sent); the gait goes on")
+                                      f"{self._resume_wait}" + ("" if self._go else ", and no resume_go") + "); the gait goes on")
             return True
         return False
 

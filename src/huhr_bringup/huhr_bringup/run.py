@@ -571,6 +571,7 @@ class _Supervisor:
         self._by_scenario: set[str] = set()
         self._set_params = None
         self._clock_clients: tuple[Any, Any] | None = None
+        self._go_pub: Any = None
         self.last_yaw = scenario.desired_yaw
         """The operator's yaw in force: what a restarted cpg node resumes with."""
         self.recorder_missed = 0
@@ -599,6 +600,8 @@ class _Supervisor:
                 event.back_at, event.wall_to_back_s = back, time.monotonic() - event.wall_died
                 print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
                       f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
+                if name == "cpg":
+                    self._resume_go(back)
                 if name == "recorder":  # what it counts it has; the rest it cannot have
                     self.recorder_missed = len(self.data["thrust"]) - self.recorder_diag.count(f"{self.namespace}/thrust")
             if back is not None and self._going_on(name, back):
@@ -639,7 +642,8 @@ class _Supervisor:
             if resume_file is not None:
                 params["resume_from"] = resume_file
             if name == "cpg" and resume_file is not None:  # hold the resumed targets until every consumer is back on
-                params.update(self._resume_wait())
+                params.update(self._resume_wait(), resume_go=True)
+                self._resume_go(None)
             self.diags[name].latest = {}
             self.procs[name] = NodeProcess(NODES[name], self.logs / f"{name}.{event.attempt}.log", self.namespace, params, self.env)
         self.down[name] = event
@@ -653,6 +657,22 @@ class _Supervisor:
         back_ns = round(back * 1e9)
         targets = self.data["targets_full"]
         return any(np.any(targets[s]["velocity"] != 0.0) for s in targets.valid_after(back_ns))
+
+    def _resume_go(self, back: float | None) -> None:
+        """``cpg/resume_go`` (std_msgs/Int64, latched): the stamp of the resumed cpg node's held step
+        that the supervisor has received whole, ``back``, after which the node's hold may end
+        (huhr_cpg.cpg_node: it holds until then, so that the first step of the run's record after
+        the restart is a held one). None: only make the publisher, so that the node matches it
+        while it starts."""
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import Int64
+
+        if self._go_pub is None:  # the cpg node's RESUME_GO_QOS
+            qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self._go_pub = self.graph.node.create_publisher(Int64, f"{self.namespace}/cpg/resume_go", qos)
+        if back is not None:
+            self._go_pub.publish(Int64(data=round(back * 1e9)))
 
     def _resume_wait(self) -> dict[str, int]:
         """The subscriptions a restarted cpg node waits for: the stack's consumers of its outputs, the
