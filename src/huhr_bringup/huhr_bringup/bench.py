@@ -512,6 +512,7 @@ def measure_replay(b: Bench) -> None:
 
     from huhr_bringup.bagdata import read_run
     from huhr_bringup.golden import golden_names
+    from huhr_bringup.compare import EXACT
     from huhr_bringup.replay import replay, scenario_file
 
     root = Path(os.environ.get("HUHR_GOLDEN_DIR", "bags/golden"))
@@ -530,11 +531,12 @@ def measure_replay(b: Bench) -> None:
                 keep = set(run.steps[: b.sizes.replay_steps])
                 run = dataclasses.replace(run, stepped={t: {s: d for s, d in v.items() if s in keep} for t, v in run.stepped.items()},
                                           operator=[o for o in run.operator if o[0] <= max(keep)])
-            result = replay(run, b.params.source, scenario, {}, work / name / "logs", progress=False, in_process=in_process)
+            result = replay(run, b.params.source, scenario, {}, work / name / "logs", progress=False, in_process=in_process,
+                            tolerance=EXACT)
             if result.problems or result.wall_s <= 0:
                 raise BenchError(f"replay of {name}: {'; '.join(result.problems) or 'no steps'}")
             per_bag[name] = {"steps": result.steps, "sim_s": result.sim_s, "wall_s": result.wall_s, "speed": result.speed,
-                             "exact": result.ok(0.0)}
+                             "exact": result.ok()}
             sim_s += result.sim_s
             wall_s += result.wall_s
         b.details[key.removesuffix("_speed")] = per_bag

@@ -61,7 +61,7 @@ def test_report_writes_the_figures_snapshots_and_the_kpi_table(run_dir: Path, ca
     for name in SNAPSHOTS:
         image = _non_trivial(out / f"{name}.png", (640, 480))
         r, g, b = (image[..., k].astype(int) for k in range(3))
-        hull = (r > 150) & (g > 70) & (g < 210) & (b < 90)  # the orange hull: the robot is in the picture
+        hull = (r > 150) & (g > 70) & (b < 90)  # the orange hull, yellow where it faces the light: the robot is in the picture
         assert hull.sum() > 800, (name, int(hull.sum()))
 
     params, scenario = load_params(str(run_dir / "params.yaml")), load_scenario(str(run_dir / "scenario.yaml"))
