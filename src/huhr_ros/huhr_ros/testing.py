@@ -32,6 +32,8 @@ def ros_test_env() -> dict[str, str]:
 OPENBLAS_OLDER = {"X86_V4": "Haswell", "AVX512F": "Haswell", "X86_V3": "Sandybridge", "AVX2": "Sandybridge",
                   "X86_V2": "Nehalem", "ASIMD": "ARMV8", "NEON": "ARMV8"}
 """numpy's highest CPU feature here -> an OpenBLAS core type one generation below it."""
+OPENBLAS_NATIVE = (("AVX512F", "SkylakeX"), ("AVX2", "Haswell"), ("AVX", "Sandybridge"), ("SSE42", "Nehalem"))
+"""CPU feature -> the OpenBLAS core type of that generation, the highest first."""
 
 
 def older_cpu_env(base: dict[str, str] | None = None) -> dict[str, str]:
@@ -62,7 +64,9 @@ def other_cpu_env(base: dict[str, str] | None = None) -> dict[str, str] | None:
     """An environment whose processes compute with another set of CPU features than this one:
     :func:`older_cpu_env` when numpy dispatches to SIMD targets here; when this process runs on
     numpy's baseline only because ``NPY_DISABLE_CPU_FEATURES`` says so (an emulated older CPU),
-    the same environment without that variable, i.e. the machine's own features. None when the
+    the same environment without that variable and with OpenBLAS on this CPU's own kernels, i.e.
+    the machine's own features (on an AVX2 machine the last bits of the controller come from
+    OpenBLAS's Haswell against Sandybridge kernels, not from numpy's loops). None when the
     CPU offers numpy nothing beyond its baseline (there is no other feature set to run under)."""
     import subprocess
     import sys
@@ -75,6 +79,9 @@ def other_cpu_env(base: dict[str, str] | None = None) -> dict[str, str] | None:
     if "NPY_DISABLE_CPU_FEATURES" not in env:
         return None
     native = {k: v for k, v in env.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    core = next((c for f, c in OPENBLAS_NATIVE if __cpu_features__.get(f)), None)
+    if core is not None:  # OpenBLAS's kernels change the last bits too: those of this CPU
+        native["OPENBLAS_CORETYPE"] = core
     found = subprocess.run([sys.executable, "-c", _ACTIVE_TARGETS], env=native, capture_output=True, text=True, timeout=60)
     return native if found.returncode == 0 and found.stdout.strip() else None
 
