@@ -83,12 +83,19 @@ def test_the_null_graph_is_the_stacks_graph(bench) -> None:
         "allocator": ["imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"]}
     assert {n: rel(o["topic"] for o in v["outputs"]) for n, v in nodes.items()} == {
         "mode_switcher": ["gait_mode"], "cpg": ["hip_targets", "cpg_state"], "hip_pd": ["hip_efforts"], "allocator": ["thrust"]}
+    from huhr_ros import qos
+
+    def spec_of(profile):
+        return {k: getattr(profile, k).name for k in ("history", "reliability", "durability")} | {"depth": profile.depth}
+
+    inputs, operator = spec_of(qos.INPUT), spec_of(qos.keep_all(qos.OPERATOR))
     for name, node in nodes.items():
         clocks = sorted((s["raw"], s["qos"]["reliability"], s["qos"]["depth"]) for s in node["subs"] if s["topic"] == "/clock")
-        assert clocks == [(False, "BEST_EFFORT", 1), (True, "RELIABLE", 10)], name
+        assert clocks == [(False, "BEST_EFFORT", 1), (True, "RELIABLE", qos.INPUT.depth)], name  # rclpy's time source, the watchdog
         for s in node["subs"]:
             if s["topic"] != "/clock":
-                assert s["qos"] == {"history": "KEEP_LAST", "reliability": "RELIABLE", "durability": "VOLATILE", "depth": 10}, (name, s)
+                want = operator if s["topic"].endswith("/desired_yaw") else inputs
+                assert s["qos"] == want and want["history"] == "KEEP_ALL", (name, s)  # huhr_ros.qos: subscriptions keep all
     raw = {rel([s["topic"]])[0] for s in nodes["cpg"]["subs"] if s["raw"] and s["topic"] != "/clock"}
     assert raw == {"joint_states", "thrust"}
     detail = doc["details"]["graph_floor"]
