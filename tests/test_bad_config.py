@@ -1,4 +1,4 @@
-"""Bad configuration and files (issue 6): each gives one clear line that names the file, the key and
+"""Bad configuration and files: each gives one clear line that names the file, the key and
 the rule, exit status 2, no traceback, and nothing is started (no output directory, no process)."""
 
 from __future__ import annotations

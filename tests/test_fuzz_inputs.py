@@ -1,4 +1,4 @@
-"""Fuzzing the four controller nodes (issue 6): at least 10,000 malformed and random messages on
+"""Fuzzing the four controller nodes: at least 10,000 malformed and random messages on
 every input topic. No node dies, no output is non-finite or out of limits, and each node's
 ``rejected_<topic>`` count on /diagnostics equals the malformed messages it was sent.
 

@@ -1,4 +1,4 @@
-"""Isolation (issue 6): runs on different ROS domain IDs, localhost-only discovery, never see each
+"""Isolation: runs on different ROS domain IDs, localhost-only discovery, never see each
 other's topics. Two publishers on two domains; `huhr topics` on each lists its own topic only."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The controller nodes' watchdogs (issue 6), one node at a time, fed from this test on sim time.
+"""The controller nodes' watchdogs, one node at a time, fed from this test on sim time.
 
 - cpg: imu goes silent for 0.4 s while /clock goes on. After safety.watchdog_timeout the node
   publishes, at every step, the last targets again with target velocity 0 (the gait frozen) and

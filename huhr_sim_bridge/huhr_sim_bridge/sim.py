@@ -272,7 +272,7 @@ class HuhrSim:
         wxyz = self._read("imu_orientation")
         noise = self._rng.normal(size=3) * np.array([self._sigma_rp, self._sigma_rp, self._sigma_yaw])
         # noisy = exp(noise) * true, world-frame noise; MuJoCo's quaternion maths (w, x, y, z)
-        # instead of three scipy Rotations, which cost ~0.1 ms per call (issue 7)
+        # instead of three scipy Rotations, which cost ~0.1 ms per call
         angle = float(np.linalg.norm(noise))
         q_noise = np.array([1.0, 0.0, 0.0, 0.0])
         if angle > 0.0:

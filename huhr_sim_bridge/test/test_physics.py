@@ -1,4 +1,4 @@
-"""Physics of the MuJoCo stand-in, with no controller (issue 3, tests 1-6).
+"""Physics of the MuJoCo stand-in, with no controller (tests 1-6).
 
 Every test drives HuhrSim only through its commands (hip efforts, thrusts) and reads ground
 truth for evaluation. Hip angles are held by a plain PD on the *encoder* readings, as a driver's

@@ -116,7 +116,7 @@ class _Decoded(MutableMapping):
 
     The supervisor takes seven topics a step for the KPIs and the restarts, and reads most of
     them once, after the run: deserialised in the callback they cost it about 1 ms of CPU a step,
-    on the two cores the stack steps on (issue 7).
+    on the two cores the stack steps on.
 
     Any process may publish on these topics, so what is kept passes the check of the node that
     consumes the topic (huhr_ros.msgs, huhr_sim_bridge.convert: the same functions, not a copy of

@@ -13,8 +13,8 @@ Each cell runs the in-process reference loop (huhr_bringup.inprocess: the same h
 run, without DDS, 7x faster) and is judged by the KPIs of huhr_bringup.kpis against the paper's
 the bounds in the base scenario's ``expect`` (for ``paper``, the paper's figures: yaw error
 <= 0.2 rad, transition <= 10 s, climb >= 1.8 m), not fallen off, last plane reached. The stance
-slip ratio is reported for every cell but not gated (issue 4 keeps it
-open). ``OUT/sweep.md`` and ``OUT/sweep.json`` hold the table; ``OUT/cells/*.yaml`` the scenarios.
+slip ratio is reported for every cell but not gated. ``OUT/sweep.md`` and ``OUT/sweep.json`` hold the
+table; ``OUT/cells/*.yaml`` the scenarios.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ def wrap_to_pi(angle: ArrayLike) -> NDArray[np.float64] | float:
     Used for the yaw error of (19), the desired yaw an operator sends, and the PD error (15)
     between an unwrapped target and an encoder reading modulo 2 pi.
     """
-    if isinstance(angle, (float, int)):  # the scalar case without numpy's per-call cost (issue 7)
+    if isinstance(angle, (float, int)):  # the scalar case without numpy's per-call cost
         return math.pi - (math.pi - float(angle)) % (2.0 * math.pi)
     a = np.asarray(angle, dtype=float)
     wrapped = np.pi - np.mod(np.pi - a, 2.0 * np.pi)

@@ -64,7 +64,7 @@ def heading_rate(matrix: np.ndarray, omega_body: ArrayLike, plane_pitch: float) 
     atan2(f . l, f . u) for df/dt = omega x f; omega . n when the forward axis f lies in the plane.
 
     The cross product is written out over floats (the same operations as ``np.cross``, bit for
-    bit, at a tenth of its cost: issue 7)."""
+    bit, at a tenth of its cost)."""
     m = np.asarray(matrix, dtype=float)
     wx, wy, wz = (m @ np.asarray(omega_body, dtype=float)).tolist()
     fx, fy, fz = m[:, 0].tolist()
@@ -81,7 +81,7 @@ def rotation_matrix(q_xyzw: ArrayLike) -> np.ndarray:
 
     The same numbers as ``Rotation.from_quat(q).as_matrix()`` to within 1e-15
     (test_attitude pins it); written out because one scipy ``Rotation`` costs about 30 us to
-    build, a sixth of a controller tick's budget (issue 7). Euler angles still come from scipy.
+    build, a sixth of a controller tick's budget. Euler angles still come from scipy.
     """
     x, y, z, w = np.asarray(q_xyzw, dtype=float).reshape(4).tolist()
     norm = math.sqrt(x * x + y * y + z * z + w * w)

@@ -1,4 +1,4 @@
-"""Resume files: the state a restarted cpg node (or mode switcher) starts from (issue 6).
+"""Resume files: the state a restarted cpg node (or mode switcher) starts from.
 
 When the cpg node dies, its supervisor (``huhr run``) writes the last ``cpg_state`` and
 ``hip_targets`` it saw (one stamp) and the desired yaw in use to this small YAML file, and starts

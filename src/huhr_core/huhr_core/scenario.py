@@ -13,7 +13,7 @@ coefficient ``mu``. It also gives:
     seed:         sensor-noise seed
     duration:     sim seconds
     expect:       {kpi: bound}  what a successful run must achieve (huhr_bringup.kpis)
-    faults:       [{drop, at, duration} | {kill, at}]  fault injection (issue 6):
+    faults:       [{drop, at, duration} | {kill, at}]  fault injection:
                   ``drop: imu`` (or joint_states, wall_distance): the sim bridge publishes none of
                   that sensor for ``duration`` sim seconds from ``at``; ``kill: allocator`` (or
                   mode_switcher, cpg, hip_pd, recorder): ``huhr run`` sends that process SIGKILL

@@ -1,4 +1,4 @@
-"""Scenario faults (issue 6) and the CPG resume file (huhr_core.resume)."""
+"""Scenario faults and the CPG resume file (huhr_core.resume)."""
 
 from __future__ import annotations
 

@@ -67,7 +67,7 @@ def test_wrap_to_pi() -> None:
 
 
 def test_rotation_matrix_equals_scipy_and_body_attitude_matches_its_definitions() -> None:
-    """The written-out quaternion matrix (issue 7: scipy's per-call cost) is scipy's, to 1e-15,
+    """The written-out quaternion matrix (spared scipy's per-call cost) is scipy's, to 1e-15,
     and body_attitude's pitch, roll, heading and normals follow the definitions in attitude.py."""
     rng = np.random.default_rng(7)
     for q in rng.normal(size=(500, 4)) * rng.uniform(0.1, 10.0, size=(500, 1)):
@@ -86,7 +86,7 @@ def test_rotation_matrix_equals_scipy_and_body_attitude_matches_its_definitions(
 
 def test_attitude_from_the_matrix_and_the_written_out_heading_rate_are_the_numpy_forms_bit_for_bit() -> None:
     """The nodes build the matrix once and take the attitude in a second plane from it, and
-    heading_rate writes its cross product out over floats (issue 7): both give the very numbers of
+    heading_rate writes its cross product out over floats: both give the very numbers of
     the forms they replace, so the golden bags replay unchanged."""
     rng = np.random.default_rng(11)
     for q in rng.normal(size=(300, 4)) * rng.uniform(0.6, 1.4, size=(300, 1)):

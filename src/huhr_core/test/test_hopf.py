@@ -92,7 +92,7 @@ def _printed_rhs(x: np.ndarray, omega: float, radius: float, sigma: float, coupl
 
 
 def test_matrix_form_is_the_printed_right_hand_side_and_follows_configure(params) -> None:
-    """The one-matrix form of the linear terms (issue 7) is (12)-(13) term by term, also after
+    """The one-matrix form of the linear terms is (12)-(13) term by term, also after
     the parameters change at runtime (the cpg node's on-set path: ``configure``)."""
     c = params.cpg
     net = _net(params)

@@ -144,7 +144,7 @@ class ControllerNode(Node, metaclass=ABCMeta):
     def watch_only(self, msg_type: type, topic: str, qos_profile: Any) -> Any:
         """A subscription only for the watchdog: it notes the stamps of ``topic``. It takes the
         serialised bytes and reads only the header stamp from them (``cdr_stamp_ns``): a
-        deserialised JointState or ThrusterCommand costs 60-110 us of CPU more per message (issue 7).
+        deserialised JointState or ThrusterCommand costs 60-110 us of CPU more per message.
         Keep-all history, as :meth:`subscribe`."""
         def seen(data: bytes) -> None:
             t = cdr_stamp_ns(data)

@@ -57,7 +57,7 @@ def test_all_finite_takes_arrays_lists_and_floats_and_finds_any_non_finite_value
 
 
 def test_a_reused_output_message_carries_only_the_new_step() -> None:
-    """The nodes fill one message per publisher each step (issue 7: a CpgState costs 18 us to
+    """The nodes fill one message per publisher each step (a CpgState costs 18 us to
     build): every field and the stamp must come from the new step, none from the one before."""
     from types import SimpleNamespace
 
