@@ -93,7 +93,7 @@ def test_kpis_of_the_short_wall_run(trace, tmp_path) -> None:
     k = compute(trace, load_params(), load_scenario(str(f)))
     assert k["success"], k["failures"]
     # the parameter file (gait.timing 1, hip PD 3 / 0.5, 5 N): 0.07-0.11 over seeds 0-5; with
-    # gait.timing 0 alone 0.26-0.33; the paper's mapping and PD with 2 N: 0.55-0.68 (README, "Against stance slip")
+    # gait.timing 0 alone 0.26-0.33; the paper's mapping and PD with 2 N: 0.55-0.68 (docs/decisions.md, "Against stance slip")
     assert k["max_stance_slip_ratio"] < 0.2
     assert k["fell_off"] is False
     assert k["max_abs_thrust_n"] <= load_params().thrusters.limit

@@ -1,4 +1,4 @@
-"""Issue 6's system tests: faults during a climb, on the full multi-process stack (`huhr run`).
+"""System tests: faults during a climb, on the full multi-process stack (`huhr run`).
 
 - sensor_dropout: the IMU is silent for 2 s mid-climb. The nodes go to their safe states (gait
   frozen, hip targets held, adhesion thrust held, ERROR on /diagnostics); the robot stays on the
@@ -31,7 +31,7 @@ from huhr_ros.testing import PERIOD_NS
 
 ERROR = 2
 RESUME_STEP_BOUND = 0.35
-"""rad: the largest change of any hip target per 20 ms step in the first second after a cpg restart (README)."""
+"""rad: the largest change of any hip target per 20 ms step in the first second after a cpg restart (docs/faults.md)."""
 
 
 def _huhr(*args: str, timeout: float) -> subprocess.CompletedProcess:
@@ -199,7 +199,7 @@ def test_killed_cpg_resumes_its_oscillators_without_a_jump(crashes: Path, tmp_pa
     normal = max(np.abs(pos[b] - pos[a]).max() for a, b in zip(climbing, climbing[1:]) if b - a == PERIOD_NS)
     after = [s for s in stamps if s >= first_after][:50]
     largest = max(np.abs(pos[b] - pos[a]).max() for a, b in zip(after, after[1:]) if b - a == PERIOD_NS)
-    # then it moves as the gait does: within the documented bound (README), which lies above the climbing gait's own steps
+    # then it moves as the gait does: within the documented bound (docs/faults.md), which lies above the climbing gait's own steps
     assert 0 < largest <= RESUME_STEP_BOUND and normal < RESUME_STEP_BOUND, (largest, normal)
     stance = run["stance"]
     i, j = stamps.index(last_before), stamps.index(first_after)

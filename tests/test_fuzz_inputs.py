@@ -28,7 +28,7 @@ BATCH = 5  # per topic, then wait for the counts: the nodes' keep-last-10 queues
 # switcher's own gait_mode messages share the cpg and allocator queues with ours)
 CLOCK_S = 1000.0
 NODES = ("mode_switcher", "cpg", "hip_pd", "allocator")
-SUBSCRIBERS = {  # input topic -> nodes that subscribe to it (README, the topic contract)
+SUBSCRIBERS = {  # input topic -> nodes that subscribe to it (README, "Nodes and topics"; tests/test_docs.py)
     "imu": ("mode_switcher", "cpg", "allocator"),
     "wall_distance": ("mode_switcher",),
     "gait_mode": ("cpg", "allocator"),

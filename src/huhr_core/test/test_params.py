@@ -25,7 +25,7 @@ def test_default_file_loads_with_paper_values(params) -> None:
     assert params.gait.k == pytest.approx(0.2)
     assert params.gait.k_psi == pytest.approx(4.0)
     assert params.control.k_phi == pytest.approx(10.0)
-    # hip_motor.kp / kd are not the paper's 10 / 0 but chosen for the simulated leg (README, "Against stance slip")
+    # hip_motor.kp / kd are not the paper's 10 / 0 but chosen for the simulated leg (docs/decisions.md, "Against stance slip")
     assert params.control.period == pytest.approx(0.02)
     assert params.allocation.mu == pytest.approx(0.6)
     assert params.allocation.transition_rear_thrust == pytest.approx(4.0)
