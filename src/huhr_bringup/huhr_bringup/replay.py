@@ -303,6 +303,7 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
 
         def ready() -> bool:
             mine = all(pubs[t].get_subscription_count() >= expected[t] for t in pubs) and graph.matched()
+            mine = mine and clock_pub.get_subscription_count() >= len(NODES)  # every node's clock, not only one
             outs = all(diags[n].count(f"subscribers_{t}") >= expected[t] for n, topics in NODE_OUTPUTS.items() for t in topics)
             return mine and outs and connected(graph, diags, ns, expected, node_inputs)
 
