@@ -800,6 +800,12 @@ def main(args: list[str] | None = None) -> int:
         if node is not None and node.cfg is not None:
             node.log_summary(console=True)
         return 0
+    except RuntimeError:  # rclpy's RCLError from a callback the shutdown overtook ("context is invalid")
+        if rclpy.ok():
+            raise
+        if node is not None and node.cfg is not None:
+            node.log_summary(console=True)
+        return 0
     finally:
         executor.shutdown()
         if node is not None:

@@ -192,6 +192,8 @@ class Diagnostics:
         return out
 
     def publish(self) -> None:
+        if not self.node.context.ok():  # shutting down: the publishers' context is gone
+            return
         bad = self.bad_total()
         level = DiagnosticStatus.WARN if bad > self._bad_reported else DiagnosticStatus.OK
         self._bad_reported = bad

@@ -374,6 +374,10 @@ def run(node_class: type[ControllerNode], args: list[str] | None = None, doc: st
         return 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
+    except RuntimeError:  # rclpy's RCLError from a callback the shutdown overtook ("context is invalid")
+        if not rclpy.ok():
+            return 0
+        raise
     finally:
         if started and node is not None and node.diag is not None:
             # after a signal, ROS logging is already shut down with the context
