@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+from typing import Any
+
+import yaml
+
 
 class HuhrError(Exception):
     """Base class of every error HUHR raises on purpose."""
@@ -33,6 +39,24 @@ class ScenarioError(FileRuleError):
     """A scenario file breaks a rule."""
 
     what = "scenario key"
+
+
+def read_yaml(path: str | os.PathLike[str], error: type[FileRuleError]) -> Any:
+    """The parsed YAML document of a file; ``error(source, "<file>", rule)`` when it cannot be read
+    or does not parse, naming why (no such file, the OS's reason, or the YAML problem and where)."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(source, "<file>", "cannot be read: no such file") from None
+    except OSError as exc:
+        raise error(source, "<file>", f"cannot be read: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise error(source, "<file>", f"cannot be read: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(source, "<file>", yaml_problem(exc)) from None
 
 
 def yaml_problem(exc: Exception) -> str:

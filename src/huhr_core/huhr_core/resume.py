@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from huhr_core.errors import ResumeError, yaml_problem
+from huhr_core.errors import ResumeError, read_yaml
 from huhr_core.planner import CpgOutput, GaitPlanner
 
 N_LEGS = 6
@@ -132,14 +132,7 @@ def load_mode(path: str | os.PathLike[str]) -> tuple[int, int, list[float]]:
 
 def _read(path: str | os.PathLike[str]) -> dict[str, Any]:
     source = str(path)
-    try:
-        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ResumeError(source, "<file>", "cannot be read: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ResumeError(source, "<file>", f"cannot be read: {exc.strerror if isinstance(exc, OSError) else exc}") from None
-    except yaml.YAMLError as exc:
-        raise ResumeError(source, "<file>", yaml_problem(exc)) from None
+    doc = read_yaml(path, ResumeError)
     if not isinstance(doc, dict):
         raise ResumeError(source, "<file>", "must be a mapping")
     return doc

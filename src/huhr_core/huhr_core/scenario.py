@@ -27,9 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
 
-from huhr_core.errors import ScenarioError, yaml_problem
+from huhr_core.errors import ScenarioError, read_yaml
 from huhr_core.params import bringup_dir
 
 
@@ -139,12 +138,7 @@ def load_scenario(name_or_file: str) -> Scenario:
     """Load and validate a scenario; raises ScenarioError naming the file, the key and the rule."""
     path = resolve(name_or_file)
     source = str(path)
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ScenarioError(source, "<file>", "cannot be read: no such file") from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(source, "<file>", yaml_problem(exc)) from None
+    doc = read_yaml(path, ScenarioError)
     if not isinstance(doc, dict):
         raise ScenarioError(source, "<file>", "must be a mapping")
     planes_doc = doc.get("planes")
