@@ -21,6 +21,9 @@
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <!-- MuJoCo (PyPI: mujoco) has no rosdep key we rely on; it is installed from
        requirements/requirements.txt by `make setup`. Offscreen rendering uses
        Debian's libosmesa6 (MUJOCO_GL=osmesa). -->

@@ -129,6 +129,7 @@ class BridgeConfig:
     fault_lockstep_timeout: float = 0.2
     min_step_wall: float = 0.0
     pause_at: float = -1.0
+    plant: str = "nominal"
 
 
 def _float_range(lo: float, hi: float) -> list[FloatingPointRange]:
@@ -152,6 +153,12 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
             "paper",
             d(ParameterType.PARAMETER_STRING, "scenario name (paper, slope45, ...) or file: the planes of the world"),
             "must be a scenario name or file (string)", "",
+        ),
+        "plant": (
+            "nominal",
+            d(ParameterType.PARAMETER_STRING, "the simulated plant: 'nominal' (the params file as it is), a shipped profile "
+              "('realistic') or a plant file: how the simulated robot differs from what the controllers assume"),
+            "must be a plant name or file (string)", "",
         ),
         "seed": (
             0,
@@ -277,6 +284,7 @@ def declare_and_read(node: Node) -> BridgeConfig:
         fault_lockstep_timeout=float(values["fault_lockstep_timeout"]),
         min_step_wall=float(values["min_step_wall"]),
         pause_at=float(values["pause_at"]),
+        plant=str(values["plant"]),
     )
 
 
@@ -347,6 +355,7 @@ class SimBridge(Node):
         Raises HuhrError (naming file, key and rule) on a bad parameter or file."""
         from huhr_core.params import load_params
         from huhr_core.scenario import load_scenario
+        from huhr_sim_bridge.plant import load_plant
         from huhr_sim_bridge.sim import HuhrSim
 
         self.cfg = cfg = declare_and_read(self)
@@ -354,7 +363,8 @@ class SimBridge(Node):
             self._latency_rows = []
         params = load_params(cfg.params_file)
         scenario = load_scenario(cfg.scenario)
-        self.sim = HuhrSim.from_scenario(params, scenario, seed=cfg.seed, current=cfg.current)
+        plant = load_plant(cfg.plant)
+        self.sim = HuhrSim.from_scenario(params, scenario, seed=cfg.seed, current=cfg.current, plant=plant)
         self.scenario = scenario
         self.hold = CommandHold(params)
         self._watchdog_timeout_ns = round(params.safety.watchdog_timeout * 1e9)
@@ -384,6 +394,7 @@ class SimBridge(Node):
         self.create_service(Trigger, "resume", self._srv_resume)
         self.get_logger().info(
             f"{cfg.mode} mode, control period {self._period_ns / 1e6:g} ms, scenario {scenario.name!r}, seed {cfg.seed}, "
+            f"plant {plant.name!r}, "
             f"params {params.source}"
             + (f", real-time factor {cfg.real_time_factor:g}" if cfg.mode == "realtime" else f", timeout {cfg.lockstep_timeout:g} s")
             + (f", duration {cfg.duration:g} s" if cfg.duration > 0 else "")

@@ -39,6 +39,7 @@ import numpy as np
 from huhr_core import frames
 from huhr_core.geometry import N_LEGS, hip_positions, thruster_layout
 from huhr_core.params import Params
+from huhr_sim_bridge.plant import Plant, added_inertia, hull_mass, true_buoyancy
 
 LEG_PLANE_GROUP = 2
 """contype bit of the robot's geoms and conaffinity bit of the planes: robot-plane only."""
@@ -69,18 +70,39 @@ def initial_height(p: Params) -> float:
     return 2.0 * p.legs.radius + p.legs.capsule_radius - p.legs.hip_z
 
 
+def _hull_inertial(p: Params, plant: Plant) -> str | None:
+    """base_link's ``<inertial>`` when the plant changes the hull's mass, inertia or centre of mass
+    (else None: MuJoCo takes them from the hull geom, a uniform box of ``hull.mass``). The added
+    mass (huhr_sim_bridge.plant) rides on it: its isotropic mass and its moments of inertia, each
+    capped where it would break the triangle inequality of a body's inertia (MuJoCo refuses it)."""
+    if plant.mass_scale == 1.0 and plant.inertia_scale == (1.0, 1.0, 1.0) and plant.com_offset == (0.0, 0.0, 0.0) \
+            and not plant.added_mass:
+        return None
+    m = hull_mass(p, plant)
+    x, y, z = p.hull.size
+    box = np.array([y * y + z * z, x * x + z * z, x * x + y * y]) * m / 12.0
+    m_a, i_a = added_inertia(p, plant)
+    diag = box * np.asarray(plant.inertia_scale) + np.asarray(i_a)
+    for c in range(3):  # the water's inertia is not a rigid body's: keep the sum a body's (A + B >= C), capping the excess
+        diag[c] = min(diag[c], diag[(c + 1) % 3] + diag[(c + 2) % 3])
+    return f'      <inertial pos="{_v(plant.com_offset)}" mass="{m + m_a:.9g}" diaginertia="{_v(diag)}"/>'
+
+
 def build_mjcf(
     p: Params,
     pitches: Sequence[float],
     starts: Sequence[float],
     frictions: Sequence[float],
     current: Sequence[float] = (0.0, 0.0, 0.0),
+    plant: Plant | None = None,
 ) -> str:
     """The MJCF text of the robot in a world of planes.
 
     pitches (rad), starts (m along world x) and frictions describe the planes in order; the
     first is the floor (pitch 0, start 0). ``current`` is the water velocity in world frame.
+    ``plant``: how the simulated robot differs from ``p`` (huhr_sim_bridge.plant; default: not at all).
     """
+    plant = plant or Plant()
     legs, hull, motor = p.legs, p.hull, p.hip_motor
     seg_mass = legs.mass / legs.segments
     sim = p.sim
@@ -117,13 +139,21 @@ def build_mjcf(
         normal = (-math.sin(pitch), 0.0, math.cos(pitch))
         add(
             f'    <geom name="plane_{k}" class="plane" size="20 20 0.1" pos="{_v((x, 0.0, z))}" zaxis="{_v(normal)}"'
-            f' friction="{mu:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
+            f' friction="{mu * plant.friction_scale:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
         )
-    add(f'    <body name="base_link" pos="0 0 {initial_height(p):.9g}">')
+    m_added = added_inertia(p, plant)[0]
+    # the water that moves with the hull has no weight in water: gravcomp lifts exactly its share of
+    # base_link's mass, at base_link's centre of mass (where MuJoCo applies gravity too)
+    gravcomp = f' gravcomp="{m_added / (hull_mass(p, plant) + m_added):.9g}"' if m_added else ""
+    add(f'    <body name="base_link" pos="0 0 {initial_height(p):.9g}"{gravcomp}>')
     add('      <freejoint name="root"/>')
-    add(f'      <geom name="hull" class="hull" size="{_v(np.asarray(hull.size) / 2)}" mass="{hull.mass:.9g}"/>')
+    fluid = ' fluidshape="ellipsoid"' if plant.added_mass else ""
+    add(f'      <geom name="hull" class="hull" size="{_v(np.asarray(hull.size) / 2)}" mass="{hull.mass:.9g}"{fluid}/>')
+    inertial = _hull_inertial(p, plant)
+    if inertial:
+        add(inertial)
     add('      <site name="imu" size="0.01"/>')
-    r_b = np.asarray(p.hydro.center_of_buoyancy)
+    r_b = np.asarray(p.hydro.center_of_buoyancy) + np.asarray(plant.cob_offset)
     add(f'      <site name="center_of_buoyancy" pos="{_v(r_b)}" size="0.012" rgba="0 1 0 1"/>')
     add('      <site name="range_sensor" zaxis="1 0 0" size="0.01"/>')
     layout = thruster_layout(p)
@@ -141,18 +171,18 @@ def build_mjcf(
     add("  <actuator>")
     for i in range(N_LEGS):
         add(f'    <motor name="hip_{i + 1}_motor" joint="hip_{i + 1}" ctrlrange="{-motor.effort_limit:.9g} {motor.effort_limit:.9g}"/>')
-    lag = p.thrusters.time_constant
+    lag = p.thrusters.time_constant if plant.time_constant is None else plant.time_constant
     dyn = f' dyntype="filterexact" dynprm="{lag:.9g}"' if lag > 0 else ""
     for j in range(len(layout.positions)):
         add(
-            f'    <general name="T{j + 1}_thrust" site="T{j + 1}" gear="0 0 1 0 0 0"{dyn}'
+            f'    <general name="T{j + 1}_thrust" site="T{j + 1}" gear="0 0 {plant.thrust_gain[j]:.9g} 0 0 0"{dyn}'
             f' ctrlrange="{-p.thrusters.limit:.9g} {p.thrusters.limit:.9g}"/>'
         )
     # Buoyancy: a constant force B along world +z (refsite = world) acting at the centre of
     # buoyancy, so MuJoCo applies it and its righting moment inside every physics step.
     add(
         f'    <general name="buoyancy" site="center_of_buoyancy" refsite="world_origin" gear="0 0 1 0 0 0"'
-        f' ctrlrange="0 {2 * p.buoyancy:.9g}"/>'
+        f' ctrlrange="0 {2 * true_buoyancy(p, plant):.9g}"/>'
     )
     add("  </actuator>")
     add("  <sensor>")

@@ -33,6 +33,7 @@ from huhr_core.geometry import N_LEGS, N_THRUSTERS, TRIPOD_B
 from huhr_core.params import Params
 from huhr_core.scenario import Scenario
 from huhr_sim_bridge.mjcf import build_mjcf, initial_height, plane_anchors
+from huhr_sim_bridge.plant import Plant, true_buoyancy
 
 JOINT_NAMES = tuple(f"hip_{i + 1}" for i in range(N_LEGS))
 
@@ -140,12 +141,18 @@ class HuhrSim:
         current: Sequence[float] = (0.0, 0.0, 0.0),
         start_yaw: float = 0.0,
         initial_pose: InitialPose | None = None,
+        plant: Plant | None = None,
     ) -> None:
         if not (len(pitches) == len(starts) == len(frictions)) or not pitches:
             raise ValueError("pitches, starts and frictions must describe the same, non-empty list of planes")
         self.params = params
+        self.plant = plant = plant or Plant()
         self.pitches, self.starts = tuple(pitches), tuple(starts)
-        self.xml = build_mjcf(params, pitches, starts, frictions, current)
+        self.xml = build_mjcf(params, pitches, starts, frictions, current, plant)
+        self.buoyancy = true_buoyancy(params, plant)
+        self._encoder_offset = np.radians(np.asarray(plant.encoder_offset_deg))
+        self._gyro_bias = np.asarray(plant.gyro_bias, dtype=float)
+        self._shaped_thrust = plant.deadband > 0.0 or plant.reverse_ratio != 1.0
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -174,10 +181,11 @@ class HuhrSim:
 
     @classmethod
     def from_scenario(
-        cls, params: Params, scenario: Scenario, *, seed: int | None = None, current: Sequence[float] | None = None
+        cls, params: Params, scenario: Scenario, *, seed: int | None = None, current: Sequence[float] | None = None,
+        plant: Plant | None = None,
     ) -> HuhrSim:
         """The robot on the scenario's floor at its start position and yaw; seed and current
-        default to the scenario's."""
+        default to the scenario's; ``plant`` to the nominal one."""
         x, y = scenario.start_xy
         pose = InitialPose.from_euler((x, y, initial_height(params)), scenario.start_yaw, 0.0, 0.0, default_hip_angles())
         return cls(
@@ -185,6 +193,7 @@ class HuhrSim:
             seed=scenario.seed if seed is None else seed,
             current=scenario.current if current is None else current,
             initial_pose=pose,
+            plant=plant,
         )
 
     # ----------------------------------------------------------------------------- state
@@ -197,10 +206,11 @@ class HuhrSim:
         x, y, z, w = np.asarray(pose.orientation_xyzw) / np.linalg.norm(pose.orientation_xyzw)
         d.qpos[3:7] = [w, x, y, z]
         d.qpos[self._hip_qpos] = np.asarray(pose.hip_angles) - math.pi
-        d.ctrl[self._buoyancy] = self.params.buoyancy
+        d.ctrl[self._buoyancy] = self.buoyancy
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
+        self._gyro_walk = np.zeros(3)
         mujoco.mj_forward(m, d)
-        self._last_encoder = self._quantise(self._true_hip_angles())
+        self._last_encoder = self._quantise(self._measured_hip_angles())
         self._encoder_velocity = np.zeros(N_LEGS)
 
     @property
@@ -227,9 +237,10 @@ class HuhrSim:
         return tau
 
     def apply_thrust(self, thrust: ArrayLike) -> NDArray[np.float64]:
-        """Thruster inputs T1..T8 (N), clamped to the thrust limit; each follows with its lag."""
+        """Thruster inputs T1..T8 (N), clamped to the thrust limit; each follows with its lag (and
+        the plant's deadband, reverse ratio and gain)."""
         t = self._checked(thrust, N_THRUSTERS, "thrust", self.params.thrusters.limit)
-        self.data.ctrl[self._thruster] = t
+        self.data.ctrl[self._thruster] = self.plant.thrust(t) if self._shaped_thrust else t
         return t
 
     def apply_disturbance(self, force_world: ArrayLike, torque_world: ArrayLike) -> None:
@@ -240,7 +251,7 @@ class HuhrSim:
         self.data.xfrc_applied[self._body, 3:6] = t
 
     def set_buoyancy(self, force: float) -> None:
-        """Override B (N), for tests and what-if runs; ``reset`` restores the parameter file's."""
+        """Override B (N), for tests and what-if runs; ``reset`` restores the plant's."""
         self.data.ctrl[self._buoyancy] = float(force)
 
     # ----------------------------------------------------------------------------- stepping
@@ -249,7 +260,7 @@ class HuhrSim:
         m, d = self.model, self.data
         before = self._last_encoder
         mujoco.mj_step(m, d, nstep=self.substeps)
-        now = self._quantise(self._true_hip_angles())
+        now = self._quantise(self._measured_hip_angles())
         diff = np.mod(now - before + math.pi, 2 * math.pi) - math.pi
         self._encoder_velocity = diff / self.control_period
         self._last_encoder = now
@@ -257,6 +268,12 @@ class HuhrSim:
     # ----------------------------------------------------------------------------- sensors
     def _true_hip_angles(self) -> NDArray[np.float64]:
         return np.mod(self.data.qpos[self._hip_qpos] + math.pi, 2 * math.pi)
+
+    def _measured_hip_angles(self) -> NDArray[np.float64]:
+        """What the encoders see before quantisation: the true angles plus the plant's offsets."""
+        if not self._encoder_offset.any():
+            return self._true_hip_angles()
+        return np.mod(self._true_hip_angles() + self._encoder_offset, 2 * math.pi)
 
     def _quantise(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         if self._quantum <= 0:
@@ -282,6 +299,11 @@ class HuhrSim:
         noisy = out[[1, 2, 3, 0]]
         s = self.params.sensors
         gyro = self._read("imu_gyro") + self._rng.normal(scale=s.gyro_noise, size=3)
+        if self.plant.gyro_random_walk > 0.0:  # the bias walks by sigma sqrt(dt) per reading, one per control step
+            self._gyro_walk += self._rng.normal(scale=self.plant.gyro_random_walk * math.sqrt(self.control_period), size=3)
+            gyro = gyro + self._gyro_walk
+        if self._gyro_bias.any():
+            gyro = gyro + self._gyro_bias
         accel = self._read("imu_accel") + self._rng.normal(scale=s.accel_noise, size=3)
         return ImuReading(
             orientation_xyzw=noisy,

@@ -13,6 +13,7 @@
     huhr bag doctor|recover|info  check (exit 0/1/2), repair or describe a recorded bag
     huhr report RUN_DIR           paper-style figures, KPIs beside the paper's, MuJoCo snapshots
     huhr sweep [--mu ..]          robustness campaign: a grid of friction, wall pitch and current
+    huhr seeds [--plant ..]       each scenario over noise seeds, judged on the worst
     huhr bench [--out D] [--quick] benchmarks against the DDS and MuJoCo floors: bench.md, bench.json
 
 A user mistake (a bad parameter, a missing file) prints one line naming the file, the key and
@@ -64,16 +65,19 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
     from huhr_bringup import figures, inprocess, kpis
     from huhr_core.scenario import load_scenario
+    from huhr_sim_bridge.plant import load_plant
 
     params = load_params(args.params)
     scenario = load_scenario(args.scenario)
+    plant = load_plant(args.plant)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    print(f"huhr: closed loop in one process (huhr_core + MuJoCo, no DDS), scenario {scenario.name}")
+    print(f"huhr: closed loop in one process (huhr_core + MuJoCo, no DDS), scenario {scenario.name}, plant {plant.name}")
     start = time.perf_counter()
-    trace = inprocess.run(params, scenario, duration=args.duration, seed=args.seed, use_range=not args.no_range)
+    trace = inprocess.run(params, scenario, duration=args.duration, seed=args.seed, use_range=not args.no_range, plant=plant)
     wall = time.perf_counter() - start
     table = kpis.compute(trace, params, scenario)
+    table["plant"] = plant.name
     table["wall_time_s"] = wall
     table["real_time_factor"] = (trace.t[-1] + params.control.period) / wall
     np.savez_compressed(out / "trace.npz", **{k: getattr(trace, k) for k in trace.__dataclass_fields__})
@@ -88,12 +92,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from huhr_bringup.report import write_report
     from huhr_bringup.run import run_stack
     from huhr_core.scenario import load_scenario
+    from huhr_sim_bridge.plant import load_plant
 
     params = load_params(args.params)
     scenario = load_scenario(args.scenario)
+    plant = load_plant(args.plant)  # checked here, so that a mistake is named before any process starts
     out = Path(args.out)
-    print(f"huhr run: {scenario.name} on the multi-process stack (bridge + 4 nodes over DDS, lockstep) -> {out}")
-    table = run_stack(params, scenario, out, namespace=args.namespace, record=not args.no_record)
+    print(f"huhr run: {scenario.name} on the multi-process stack (bridge + 4 nodes over DDS, lockstep), plant {plant.name} -> {out}")
+    table = run_stack(params, scenario, out, namespace=args.namespace, record=not args.no_record, plant=plant)
     _print_table(table)
     print(f"  wrote {out / 'kpis.json'}, figures and logs/ in {out}" + (f", the bag in {out / 'bag'}" if (out / "bag").is_dir() else ""))
     if not args.no_report:
@@ -109,6 +115,10 @@ def _print_table(table: dict) -> None:
             print(f"  {key:26s} {value:9.3f}")
     for failure in table.get("failures", []):
         print(f"  not met: {failure}")
+
+
+PLANT_HELP = ("the simulated robot: nominal (the parameter file as it is), realistic (a robot as built: "
+              "huhr_sim_bridge/plants/realistic.yaml) or a plant file; the controllers always use the parameter file")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -128,12 +138,14 @@ def build_parser() -> argparse.ArgumentParser:
         d.add_argument("--duration", type=float, default=None, help="sim seconds (default: the scenario's)")
         d.add_argument("--seed", type=int, default=None, help="sensor-noise seed (default: the scenario's)")
         d.add_argument("--no-range", action="store_true", help="no range sensor: detect the wall by pitch change")
+        d.add_argument("--plant", default="nominal", help=PLANT_HELP)
         d.set_defaults(func=_cmd_sim)
     r = sub.add_parser("run", help="the bridge, the four nodes and the recorder as processes, in lockstep")
     r.add_argument("--scenario", default="paper", help="scenario name or file")
     r.add_argument("--params", default=None, help="parameter file (default: the installed one)")
     r.add_argument("--out", default="bags/runs/run", help="output directory")
     r.add_argument("--namespace", default="/huhr")
+    r.add_argument("--plant", default="nominal", help=PLANT_HELP)
     r.add_argument("--no-record", action="store_true", help="do not start the recorder")
     r.add_argument("--no-report", action="store_true", help="do not write the report (figures, report.md, snapshots)")
     r.add_argument("--strict", action="store_true", help="exit 1 when a KPI bound of the scenario is not met")
@@ -141,11 +153,12 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_parser(sub)
     golden.add_parser(sub)
     operator_tools.add_parsers(sub)
-    from huhr_bringup import bag, report, sweep
+    from huhr_bringup import bag, report, seeds, sweep
 
     bag.register(sub)
     report.register(sub)
     sweep.add_parser(sub)
+    seeds.add_parser(sub)
     from huhr_bringup import bench
     bench.add_parser(sub)
     return parser

@@ -19,6 +19,7 @@ from huhr_core.params import Params
 from huhr_core.pd import pd_torque
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import Scenario
+from huhr_sim_bridge.plant import Plant
 from huhr_sim_bridge.sim import HuhrSim
 
 
@@ -52,10 +53,13 @@ class Trace:
         return self
 
 
-def run(params: Params, scenario: Scenario, duration: float | None = None, seed: int | None = None, use_range: bool = True) -> Trace:
+def run(params: Params, scenario: Scenario, duration: float | None = None, seed: int | None = None, use_range: bool = True,
+        plant: Plant | None = None) -> Trace:
     """Run the closed loop for ``duration`` sim seconds (default: the scenario's); ``seed``
-    defaults to the scenario's. Operator yaw commands are applied at their times."""
-    sim = HuhrSim.from_scenario(params, scenario, seed=seed)
+    defaults to the scenario's. Operator yaw commands are applied at their times. ``plant``: the
+    simulated robot's differences from ``params`` (huhr_sim_bridge.plant; default none); the
+    controller sees ``params`` only."""
+    sim = HuhrSim.from_scenario(params, scenario, seed=seed, plant=plant)
     switcher = ModeSwitcher(params, scenario.pitches)
     planner = GaitPlanner(params)
     thrusts = ThrustPlanner(params)

@@ -54,6 +54,7 @@ from tqdm import tqdm
 from huhr_core.errors import HuhrError
 from huhr_core.params import Params
 from huhr_core.scenario import KILLABLE, Scenario
+from huhr_sim_bridge.plant import NOMINAL, Plant
 
 NODES = {
     "mode_switcher": "huhr_cpg.mode_switcher_node",
@@ -380,8 +381,10 @@ def _arrays(data: Mapping[str, Any], scenario: Scenario) -> SimpleNamespace:
     )
 
 
-def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/huhr", record: bool = True) -> dict[str, Any]:
-    """Run the scenario on the multi-process stack; returns the KPI table (raises RunError)."""
+def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/huhr", record: bool = True,
+              plant: Plant | None = None) -> dict[str, Any]:
+    """Run the scenario on the multi-process stack, the bridge simulating ``plant`` (default: the
+    nominal one); returns the KPI table (raises RunError)."""
     from std_msgs.msg import Float64
     from std_srvs.srv import Trigger
 
@@ -409,6 +412,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     try:
         procs["sim_bridge"] = NodeProcess("huhr_sim_bridge.bridge_node", logs / "sim_bridge.log", namespace, {
             **common, "mode": "lockstep", "duration": float(scenario.duration), "seed": scenario.seed,
+            "plant": plant.source if plant is not None and not plant.nominal else "nominal",
             "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0,
             "lockstep_timeout": STARTUP_LOCKSTEP_TIMEOUT}, env)
         reset = graph.node.create_client(Trigger, f"{namespace}/reset")
@@ -476,6 +480,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     write_rejections(out, data, diags, bridge_diag)
     run = _arrays(data, scenario)
     table = compute(run, params, scenario)
+    table["plant"] = plant.name if plant is not None else NOMINAL
     table["wall_time_s"] = wall
     table["real_time_factor"] = scenario.duration / wall
     table["steps_evaluated"] = len(run.t)

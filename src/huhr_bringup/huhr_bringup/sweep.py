@@ -10,10 +10,10 @@ is on (the scenario's seed). The controller keeps assuming ``allocation.mu`` of 
 file: it is not told the real friction, as on a real wall.
 
 Each cell runs the in-process reference loop (huhr_bringup.inprocess: the same huhr_core the nodes
-run, without DDS, 7x faster) and is judged by the KPIs of huhr_bringup.kpis against the paper's
-the bounds in the base scenario's ``expect`` (for ``paper``, the paper's figures: yaw error
-<= 0.2 rad, transition <= 10 s, climb >= 1.8 m), not fallen off, last plane reached. The stance
-slip ratio is reported for every cell but not gated. ``OUT/sweep.md`` and ``OUT/sweep.json`` hold the
+run, without DDS, 7x faster) and is judged by the KPIs of huhr_bringup.kpis against the bounds in
+the base scenario's ``expect`` (for ``paper``, the paper's figures: yaw error <= 0.1 rad,
+transition <= 6 s, climb >= 1.8 m), not fallen off, last plane reached. The stance slip ratio is
+reported for every cell but not gated. ``OUT/sweep.md`` and ``OUT/sweep.json`` hold the
 table; ``OUT/cells/*.yaml`` the scenarios.
 """
 
