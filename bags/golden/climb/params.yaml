@@ -27,7 +27,7 @@
       velocity_limit: 20.0            # rad/s, chosen (free leg reaches 13 rad/s at 1 N m)
       damping: 0.05                   # N m s/rad, feasibility
       armature: 0.01                  # kg m^2, feasibility
-      kp: 3.0                         # k_p of (15), N m/rad, chosen: the paper's 10 with k_d 0 rings the light simulated leg and skids it (README, "Against stance slip")
+      kp: 3.0                         # k_p of (15), N m/rad, chosen: the paper's 10 with k_d 0 rings the light simulated leg and skids it (docs/decisions.md, "Against stance slip")
       kd: 0.5                         # k_d of (15), N m s/rad, feasibility (the paper: 0)
     thrusters:
       l1: 0.30                        # m, lateral spacing of vertical thrusters T1..T4, chosen
@@ -68,30 +68,32 @@
       theta_s_max: 1.3                # rad, clamp of (19) (notes 5), chosen
       theta_s2_max: 2.6               # rad, upper bound of the solution of (11), chosen
       heading_filter: 0.5             # s, low-pass on the heading error of (19) (IMU yaw noise 1 deg RMS), chosen
-      heading_gyro: 1                 # 1 = that filter predicts with the gyro (complementary, no lag), 0 = low-pass only; chosen (README, "Against stance slip")
+      heading_gyro: 1                 # 1 = that filter predicts with the gyro (complementary, no lag), 0 = low-pass only; chosen (docs/decisions.md, "Against stance slip")
       max_desired_yaw: 12.5664        # rad, |desired_yaw| accepted up to two turns (then wrapped); 1e9 is a mistake, rejected; chosen
       desired_yaw_rate: 0.5           # rad/s, slew of a commanded heading change (a step of 0.4 rad takes 0.8 s), chosen
-      timing: 1                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (README, "Against stance slip")
+      timing: 1                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (docs/decisions.md, "Against stance slip")
     control:
       period: 0.02                    # s, control step, paper
       k_phi: 10.0                     # k_phi of (16), N m/rad, paper
     allocation:
       mu: 0.6                         # friction coefficient the controller assumes, paper
       normal_force_margin: 1.2        # N_i >= margin |F_tau_ix| / mu, chosen
-      min_normal_force: 5.0           # N per stance leg even at zero torque, chosen (keeps the buoyant robot's legs on the plane)
+      min_normal_force: 10.0          # N per stance leg even at zero torque, chosen: keeps the buoyant robot's legs on the plane; 5 let the realistic plant's weaker thrusters unload a rear leg on the wall (docs/plant.md)
       transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper
-      hip_reaction_gain: 0.0          # pitch moment -gain * sum(stance tau), beyond the paper (0 = paper)
-      yaw_gain: 2.0                   # N m/rad, thrusters' yaw moment -gain * heading error, beyond the paper (0 = paper); chosen (README, "Against stance slip")
+      hip_reaction_gain: 0.0          # pitch moment -gain * sum(stance tau), beyond the paper (0 = paper); chosen: 0.15-0.25 with 10 N of pressing kept the front legs off the wall, so without a range sensor c1 never came (docs/plant.md)
+      yaw_gain: 4.0                   # N m/rad, thrusters' yaw moment -gain * heading error, beyond the paper (0 = paper); chosen: 2 without the integral held the realistic plant 0.1 rad off its heading on a wall (docs/plant.md)
+      yaw_integral_gain: 4.0          # N m/(rad s), and -gain * its time integral on each plane, beyond the paper (0 = none): against a steady yaw moment the controller does not model, e.g. buoyancy and weight a few mm apart sideways on a wall; chosen (docs/plant.md)
+      yaw_integral_limit: 3.0         # N m, the most that integral asks, chosen (four times the 0.7 N m of a 6 mm offset on a wall)
     switching:
       distance_threshold: 0.5         # D of (21), m, chosen: front legs reach a 45-90 deg plane here
-      pitch_threshold: 0.3            # vartheta of (21), rad, chosen: c2 while the pitch still rises fast (about 0.7 rad/s at a wall); at 0.1 (0.2) it sat at the peak of that rise (1.34-1.47 rad) and the transition took 3 or 5 s by luck (README, "Decisions")
+      pitch_threshold: 0.3            # vartheta of (21), rad, chosen: c2 while the pitch still rises fast (about 0.7 rad/s at a wall); at 0.1 (0.2) it sat at the peak of that rise (1.34-1.47 rad) and the transition took 3 or 5 s by luck (docs/decisions.md)
       pitch_rise: 0.15                # rad, c1 fallback without range sensor (Sec. IV), chosen: 1.5x the largest 2 s rise on the floor (0.10, in the initial turn); the front legs at a wall kick the pitch by 0.15-0.3
       pitch_rise_window: 2.0          # s, window of that pitch-rise detector, chosen
       pitch_rise_fraction: 0.5        # -, the pitch-rise threshold is at most this fraction of the next plane's change in pitch (0.087 rad at 10 deg), chosen
       middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
       rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen
     safety:
-      watchdog_timeout: 0.1           # s of sim time without imu/joint_states: controllers go to the safe state (issue 6), chosen
+      watchdog_timeout: 0.1           # s of sim time without imu/joint_states: controllers go to the safe state, chosen
       command_timeout: 0.1            # s without hip_efforts/thrust: the driver holds the legs and the thrust, chosen
       thrust_hold: 2.0                # s the driver then holds the last thrust (adhesion), chosen
       thrust_ramp: 2.0                # s over which it then ramps the thrust to zero, chosen

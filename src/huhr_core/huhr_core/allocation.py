@@ -38,6 +38,8 @@ from huhr_core.restoring import restoring_wrench, restoring_wrench_from_up
 FORCE_AXES = (0, 1, 2)
 MOMENT_AXES = (3, 4, 5)
 DEFAULT_PRIORITY: tuple[tuple[int, ...], ...] = (FORCE_AXES, MOMENT_AXES)
+YAW_INTEGRAL_BAND = 0.05
+"""rad: the heading error is clipped to +-this before ThrustPlanner integrates it."""
 
 
 @dataclass(frozen=True)
@@ -131,6 +133,7 @@ def wrench_request(
     hip_reaction_gain: float = 0.0,
     yaw_gain: float = 0.0,
     heading_error: float = 0.0,
+    yaw_integral: float = 0.0,
 ) -> NDArray[np.float64]:
     """The body wrench of (17) (transition) or (7) + (8) (climbing), paper body frame.
 
@@ -139,7 +142,8 @@ def wrench_request(
     up_body (3,) and leg_normals (6, 3), when given, replace the e_up of (8) and the normals of
     (5) by their values from the full orientation (exact on a vertical wall).
     yaw_gain, heading_error: beyond the paper, outside a transition, a moment -yaw_gain *
-    heading_error about the plane's outward normal (the axis the heading of (19) turns about).
+    heading_error about the plane's outward normal (the axis the heading of (19) turns about), plus
+    ``yaw_integral`` (N m, ThrustPlanner's integral term) about the same axis.
     """
     stance_mask = np.asarray(stance, dtype=bool)
     f_x, f_y = torque_force_components(tau, q, theta, leg_wall_pitch, l_r)
@@ -157,12 +161,14 @@ def wrench_request(
     # -gain * sum(tau_i) over the stance legs cancels it.
     m_z = -hip_reaction_gain * float(np.sum(np.where(stance_mask, np.asarray(tau, dtype=float), 0.0)))
     request = np.concatenate([force, [m_x, 0.0, m_z]])
-    if yaw_gain and not transition:
+    if (yaw_gain or yaw_integral) and not transition:
         # Beyond the paper: skid steering by (19) alone is friction-limited (the body turned at about
         # 30 % of the rate the strides ask for), so every stance leg scrubbed through the turn. The
         # thrusters supply the yaw moment the scrubbing legs resist (README, "Against stance slip").
         normal = np.asarray(leg_normals, dtype=float)[0] if leg_normals is not None else np.array([0.0, 1.0, 0.0])
         request[3:] += -yaw_gain * heading_error * normal
+        if yaw_integral:
+            request[3:] += -yaw_integral * normal
     if up_body is None:
         return request - restoring_wrench(theta, phi, buoyancy, weight, r_b)
     return request - restoring_wrench_from_up(up_body, buoyancy, weight, r_b)
@@ -180,6 +186,10 @@ class ThrustPlanner:
         self.r_b = vector_to_paper(params.hydro.center_of_buoyancy)
         self.rear_preset = np.zeros(self.allocator.n)
         self.rear_preset[[2, 3]] = params.allocation.transition_rear_thrust
+        self.yaw_integral = 0.0
+        """N m: yaw_integral_gain times the time integral of the heading error on the present plane,
+        within +-yaw_integral_limit; held through a transition, restarted on the next plane."""
+        self._plane: float | None = None
 
     def update(
         self,
@@ -198,6 +208,7 @@ class ThrustPlanner:
         the rear basic thrust (module docstring; a wall by default)."""
         p, a = self.params, self.params.allocation
         walls = np.asarray(leg_wall_pitch, dtype=float)
+        self._integrate(transition, float(walls.max()), heading_error)
         normals = {w: attitude.normal_in_body(w) for w in set(walls.tolist())}  # one or two planes, not six
         request = wrench_request(
             tau=tau, q=q, stance=stance, theta=attitude.pitch, phi=attitude.roll, leg_wall_pitch=walls,
@@ -206,7 +217,24 @@ class ThrustPlanner:
             r_b=self.r_b, up_body=attitude.up_body,
             leg_normals=np.array([normals[w] for w in walls.tolist()]),
             hip_reaction_gain=a.hip_reaction_gain, yaw_gain=a.yaw_gain, heading_error=heading_error,
+            yaw_integral=self.yaw_integral,
         )
         if not transition:
             return self.allocator.allocate(request, preset=None)
         return self.allocator.allocate(request, preset=self.rear_preset * math.sin(min(max(pitch_change, 0.0), 0.5 * math.pi)))
+
+    def _integrate(self, transition: bool, plane: float, heading_error: float) -> None:
+        """One control period of the yaw integral (beyond the paper): a steady yaw moment the
+        controller does not model (buoyancy and weight a few mm apart sideways, thrusters of unequal
+        gain) holds the heading off by yaw_gain alone and scrubs every stance leg."""
+        a = self.params.allocation
+        if transition or a.yaw_integral_gain == 0.0:
+            return
+        if plane != self._plane:  # another plane, another disturbance
+            self._plane, self.yaw_integral = plane, 0.0
+        limit = a.yaw_integral_limit
+        # the error is clipped to YAW_INTEGRAL_BAND first: a commanded turn (0.3 rad and more for a
+        # few seconds) does not wind the integral up, a steady offset still fills it
+        error = min(max(heading_error, -YAW_INTEGRAL_BAND), YAW_INTEGRAL_BAND)
+        step = a.yaw_integral_gain * error * self.params.control.period
+        self.yaw_integral = min(max(self.yaw_integral + step, -limit), limit)

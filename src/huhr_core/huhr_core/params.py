@@ -16,9 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
-
-from huhr_core.errors import ParameterError, yaml_problem
+from huhr_core.errors import ParameterError, read_yaml
 
 PARAMS_ENV = "HUHR_PARAMS"
 """Environment variable that overrides the default parameter file."""
@@ -149,6 +147,9 @@ class Allocation:
     hip_reaction_gain: float = spec("-", "share of the stance hip torques' pitch reaction cancelled by thrust", ge=0, le=2)
     yaw_gain: float = spec("N m/rad", "thrusters' yaw moment -gain * (filtered heading error of (19)) about the plane normal, "
                            "outside transitions; 0 = the paper (legs steer alone)", ge=0, le=20)
+    yaw_integral_gain: float = spec("N m/(rad s)", "thrusters' yaw moment -gain * (time integral of that heading error) on a plane, "
+                                    "against a steady yaw disturbance; 0 = none", ge=0, le=20)
+    yaw_integral_limit: float = spec("N m", "the most yaw moment that integral gives", ge=0, le=20)
 
 
 @dataclass(frozen=True)
@@ -281,16 +282,7 @@ def load_params(path: str | os.PathLike[str] | None = None, overrides: Mapping[s
     """
     file = Path(path) if path is not None else default_params_file()
     source = str(file)
-    try:
-        text = file.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ParameterError(source, "<file>", "cannot be read: no such file") from None
-    except OSError as exc:
-        raise ParameterError(source, "<file>", f"cannot be read: {exc.strerror}") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ParameterError(source, "<file>", yaml_problem(exc)) from None
+    doc = read_yaml(file, ParameterError)
     flat = flatten_ros_params(doc, source)
     if overrides:
         for key, value in overrides.items():

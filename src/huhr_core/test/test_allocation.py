@@ -170,3 +170,57 @@ def test_yaw_moment_turns_the_heading_back_about_the_plane_normal(params, pitch:
     assert frames.vector_to_ros((turned - base)[3:])[2] == pytest.approx(-0.6)
     assert np.array_equal(wrench_request(**kwargs, transition=True, yaw_gain=2.0, heading_error=0.3),
                           wrench_request(**kwargs, transition=True))  # (17) in a transition, as printed
+
+
+def test_the_yaw_integral_fills_against_a_steady_offset_and_not_in_a_turn(params) -> None:
+    """ThrustPlanner's yaw integral (beyond the paper): it grows by gain * clipped error * period per
+    step, saturates at its limit, holds through a transition and restarts on the next plane."""
+    from dataclasses import replace
+
+    from huhr_core.allocation import YAW_INTEGRAL_BAND, ThrustPlanner
+    from huhr_core.attitude import body_attitude
+
+    p = replace(params, allocation=replace(params.allocation, yaw_integral_gain=2.0, yaw_integral_limit=0.5))
+    planner = ThrustPlanner(p)
+    att = body_attitude(quaternion_from_attitude(Attitude(roll=0.0, pitch=0.0, yaw=0.0)), 0.0)
+    floor = np.zeros(6)
+
+    def step(error: float, transition: bool = False, walls=floor):
+        return planner.update(np.zeros(6), np.full(6, math.pi), STANCE_A, att, walls, transition, heading_error=error)
+
+    step(0.01)
+    assert planner.yaw_integral == pytest.approx(2.0 * 0.01 * p.control.period)
+    step(1.0)  # a commanded turn: only the band counts
+    assert planner.yaw_integral == pytest.approx(2.0 * (0.01 + YAW_INTEGRAL_BAND) * p.control.period)
+    for _ in range(1000):
+        step(0.04)
+    assert planner.yaw_integral == pytest.approx(0.5)  # the limit
+    held = step(0.04, transition=True)
+    assert planner.yaw_integral == pytest.approx(0.5)
+    base = ThrustPlanner(p).update(np.zeros(6), np.full(6, math.pi), STANCE_A, att, floor, True, heading_error=0.04)
+    assert np.array_equal(held.requested, base.requested)  # and does not act in it, as (17) is printed
+    step(0.0, walls=np.full(6, math.pi / 2))
+    assert planner.yaw_integral == 0.0  # a new plane
+
+
+def test_without_the_yaw_integral_the_request_is_the_proportional_one(params) -> None:
+    """yaw_integral_gain = 0 leaves the request as it was before the integral existed, bit for bit."""
+    from dataclasses import replace
+
+    from huhr_core.allocation import ThrustPlanner
+    from huhr_core.attitude import body_attitude
+
+    p = replace(params, allocation=replace(params.allocation, yaw_integral_gain=0.0))
+    planner = ThrustPlanner(p)
+    att = body_attitude(quaternion_from_attitude(Attitude(roll=0.0, pitch=0.0, yaw=0.0)), 0.0)
+    for _ in range(50):
+        result = planner.update(np.zeros(6), np.full(6, math.pi), STANCE_A, att, np.zeros(6), False, heading_error=0.2)
+    assert planner.yaw_integral == 0.0
+    normal = att.normal_in_body(0.0)
+    alone = wrench_request(tau=np.zeros(6), q=np.full(6, math.pi), stance=STANCE_A, theta=att.pitch, phi=att.roll,
+                           leg_wall_pitch=np.zeros(6), transition=False, l_r=p.legs.radius, mu=p.allocation.mu,
+                           margin=p.allocation.normal_force_margin, min_normal_force=p.allocation.min_normal_force,
+                           k_phi=p.control.k_phi, buoyancy=p.buoyancy, weight=p.weight, r_b=planner.r_b, up_body=att.up_body,
+                           leg_normals=np.array([normal] * 6), hip_reaction_gain=p.allocation.hip_reaction_gain,
+                           yaw_gain=p.allocation.yaw_gain, heading_error=0.2)
+    assert np.array_equal(result.requested, alone)

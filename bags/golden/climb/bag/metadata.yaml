@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 12000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 7100
+  message_count: 7860
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -80,7 +80,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 319
+    message_count: 989
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -301,7 +301,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 161
+    message_count: 250
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -383,7 +383,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 9
+    message_count: 10
   - topic_metadata:
       name: /huhr/thrust
       type: huhr_msgs/msg/ThrusterCommand
@@ -482,6 +482,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 12000000000
-    message_count: 7100
+    message_count: 7860
   custom_data: {}
   ros_distro: jazzy

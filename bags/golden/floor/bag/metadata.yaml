@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 5000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 3048
+  message_count: 3422
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -80,7 +80,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 279
+    message_count: 483
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -214,28 +214,6 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 251
   - topic_metadata:
-      name: /huhr/thrust
-      type: huhr_msgs/msg/ThrusterCommand
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 251
-  - topic_metadata:
       name: /huhr/wall_distance
       type: sensor_msgs/msg/Range
       serialization_format: cdr
@@ -322,23 +300,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 1
+    message_count: 169
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -404,26 +367,11 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: transient_local
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 10
-          nsec: 0
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 7
+    message_count: 9
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
+      name: /huhr/cpg_state
+      type: huhr_msgs/msg/CpgState
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -444,8 +392,8 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 251
   - topic_metadata:
-      name: /huhr/cpg_state
-      type: huhr_msgs/msg/CpgState
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -487,6 +435,28 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
     message_count: 251
+  - topic_metadata:
+      name: /huhr/thrust
+      type: huhr_msgs/msg/ThrusterCommand
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 251
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -497,6 +467,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 5000000000
-    message_count: 3048
+    message_count: 3422
   custom_data: {}
   ros_distro: jazzy

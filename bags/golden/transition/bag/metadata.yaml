@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 8000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 4755
+  message_count: 5176
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -80,7 +80,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 256
+    message_count: 590
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -300,8 +300,23 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 80
+    message_count: 166
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -367,33 +382,26 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: ''
-    message_count: 8
-  - topic_metadata:
-      name: /huhr/thrust
-      type: huhr_msgs/msg/ThrusterCommand
-      serialization_format: cdr
-      offered_qos_profiles:
       - history: unknown
         depth: 0
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline:
           sec: 9223372036
           nsec: 854775807
         lifespan:
-          sec: 9223372036
-          nsec: 854775807
+          sec: 10
+          nsec: 0
         liveliness: automatic
         liveliness_lease_duration:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 401
+    message_count: 9
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
+      name: /huhr/thrust
+      type: huhr_msgs/msg/ThrusterCommand
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -457,6 +465,28 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
     message_count: 401
+  - topic_metadata:
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: ''
+    message_count: 401
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -467,6 +497,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 8000000000
-    message_count: 4755
+    message_count: 5176
   custom_data: {}
   ros_distro: jazzy
