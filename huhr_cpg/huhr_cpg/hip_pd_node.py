@@ -12,7 +12,7 @@ the driver holds the last one). An empty joint_states.velocity reads as zeros.
 Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): when ``hip_targets`` is silent (the
 cpg node died), the PD holds the last targets it had, with target velocity 0, on the fresh
 encoders. When ``joint_states`` is silent it cannot close the loop and publishes nothing: the
-driver's command-silence rule then holds the legs (huhr_sim_bridge.hold, README). Either way
+driver's command-silence rule then holds the legs (huhr_sim_bridge.hold, docs/driver-contract.md). Either way
 /diagnostics is ERROR.
 
 Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:

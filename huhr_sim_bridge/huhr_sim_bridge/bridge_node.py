@@ -25,7 +25,7 @@ counted in integer nanoseconds so stamps are exact):
    realtime: spin until the next wall tick (period / real_time_factor) and step with the latest
    valid commands.
 
-Parameters, topics and services are listed in the README section of the bridge.
+Parameters, topics and services are listed in docs/nodes.md, "The sim bridge node".
 ``pause_at`` (sim s, may be set while running; negative: none) pauses the bridge by itself at
 the last step before that time, exactly, as the ``pause`` service would (``resume`` goes on):
 ``huhr run`` uses it to send an operator command so that it is in force from the first step at

@@ -1,6 +1,6 @@
 """What a HUHR driver does when the controller's commands stop: the command-silence rule.
 
-Part of the driver contract (README, "Command silence"); the sim bridge implements it, and a real
+Part of the driver contract (docs/driver-contract.md, "Command silence"); the sim bridge implements it, and a real
 driver must too. Times are sim (robot) time; a command counts when it is valid (it passed the
 checks of :mod:`huhr_sim_bridge.convert`). With ``safety.command_timeout`` = c,
 ``safety.thrust_hold`` = h and ``safety.thrust_ramp`` = r (the parameter file), a silence of s

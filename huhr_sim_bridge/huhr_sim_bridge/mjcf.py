@@ -1,8 +1,9 @@
 """The MJCF of HUHR, generated from the one parameter file and a scenario.
 
 Nothing here is a number of its own: sizes, masses, limits, positions and directions come from
-huhr_core.params and huhr_core.geometry (converted to REP-103 by huhr_core.frames), and the
-planes from the scenario. Layout, in the Menagerie style: default classes (``hull``, ``leg``,
+huhr_core.params and huhr_core.geometry (converted to REP-103 by huhr_core.frames), the planes
+from the scenario, and any difference of the simulated robot from the file from its plant
+(huhr_sim_bridge.plant; none by default). Layout, in the Menagerie style: default classes (``hull``, ``leg``,
 ``plane``, ``hip``, ``thruster``), named bodies ``base_link`` and ``leg_1`` .. ``leg_6``, hinges
 ``hip_1`` .. ``hip_6``, sites ``imu``, ``center_of_buoyancy``, ``range_sensor``, ``T1`` .. ``T8``,
 and named sensors and actuators.

@@ -4,6 +4,9 @@ ROS-free, so the bridge node, the in-process reference loop and the physics test
 robot moves only through leg contacts, thrusters, buoyancy, drag and gravity: after ``reset`` no
 pose is ever set. Frames are REP-103 (world ENU, body base_link x forward, y left, z up).
 
+The robot is the parameter file's, or a plant that differs from it (huhr_sim_bridge.plant: mass,
+buoyancy, added mass, thrusters, sensor bias, friction); the controllers know only the file.
+
 Buoyancy B = buoyancy_ratio * G acts straight up at the centre of buoyancy r_B (the MJCF's
 ``buoyancy`` actuator, world-frame gear, held at B), so it produces a real righting moment;
 gravity acts on every body at its own centre of mass.

@@ -12,7 +12,7 @@ added in thruster space (Sec. III-A, 4 N in the experiment). Beyond the paper, i
 transition's change in pitch Delta: ``allocation.transition_rear_thrust`` sin(Delta), the paper's
 4 N at a wall. Its nose-up moment kicks the pitch by about 0.16-0.2 rad within a second whatever
 the plane: a fraction of a wall's 1.57 rad, but more than a 10-degree slope's whole change, where
-the kick then reaches c2 of (21) long before the body lies on the slope (README, "Decisions").
+the kick then reaches c2 of (21) long before the body lies on the slope (docs/decisions.md).
 
 Allocation: C_T^+ is the Moore-Penrose pseudo-inverse, computed once. The paper ignores thrust
 limits; we add prioritised, direction-preserving desaturation in the spirit of PX4's sequential
@@ -164,7 +164,7 @@ def wrench_request(
     if (yaw_gain or yaw_integral) and not transition:
         # Beyond the paper: skid steering by (19) alone is friction-limited (the body turned at about
         # 30 % of the rate the strides ask for), so every stance leg scrubbed through the turn. The
-        # thrusters supply the yaw moment the scrubbing legs resist (README, "Against stance slip").
+        # thrusters supply the yaw moment the scrubbing legs resist (docs/decisions.md, "Against stance slip").
         normal = np.asarray(leg_normals, dtype=float)[0] if leg_normals is not None else np.array([0.0, 1.0, 0.0])
         request[3:] += -yaw_gain * heading_error * normal
         if yaw_integral:

@@ -29,7 +29,7 @@ theta_si phi_dot / pi, and the swing lifts off and lands at the speed of the sta
 and of the one it starts: q^d and its rate are continuous (C1) at both switches. As printed,
 sin(pi/2 u_i) stops the stance leg at both ends and runs it fastest mid-stance, while the body,
 carried by its inertia and the other tripod, keeps moving: the legs then skid at every
-touchdown (README, "Against stance slip"). H_i' is a concave parabola (theta_ti > pi) with
+touchdown (docs/decisions.md, "Against stance slip"). H_i' is a concave parabola (theta_ti > pi) with
 non-negative end values, so the uniform target never runs backwards either.
 """
 

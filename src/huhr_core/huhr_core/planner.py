@@ -4,7 +4,7 @@ ROS-free and driven only by time-stamped inputs: ``update(t, ...)`` advances the
 sim-time difference to the previous call, then maps the oscillator state to hip targets. The
 same stamps give the same targets, so a replayed bag reproduces them exactly.
 
-Refinements of the paper, all to keep the stance legs from slipping (README, "Decisions"):
+Refinements of the paper, all to keep the stance legs from slipping (docs/decisions.md):
 
 - The heading error of (19) is low-pass filtered (``gait.heading_filter``): the IMU's 1 deg RMS
   yaw noise times k_psi = 4 would otherwise shake theta_si by 0.07 rad every step. With

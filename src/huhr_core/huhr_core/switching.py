@@ -8,7 +8,7 @@ The experiment had no range sensor and detected the wall by a sudden change of p
 a threshold above its running floor level within a time window.
 
 Sized to the change in pitch Delta = theta_bar^(k+1) - theta_bar^(k) (beyond the paper, which has
-one vertical wall; README, "Decisions"):
+one vertical wall; docs/decisions.md):
 
 - c1 on the range: the range ray runs along body +x from the centre of mass, at the ride height h
   above plane k, so it meets a plane rising by Delta no nearer than h cot Delta beyond the line

@@ -33,7 +33,7 @@ holds its backlog (the middleware's resource limits, then reliable flow control,
 The history policy is not part of QoS matching, so keep-all subscriptions match every publisher
 above. What keep-all alone does not give, huhr_ros.sync does: a rejected sample, whatever its
 stamp, never takes the place of the real one, and of two valid samples for a step the first
-stays. Who may publish at all is DDS Security's business (README, "Isolation and DDS security").
+stays. Who may publish at all is DDS Security's business (docs/jazzy-apt.md, "Isolation and DDS security").
 """
 
 from __future__ import annotations

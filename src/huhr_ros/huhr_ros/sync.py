@@ -36,7 +36,7 @@ sent a message), so the join must give the same steps whatever a stray publisher
 
 So garbage, whatever its stamp, never changes a step computed from the real samples. A
 well-formed message with a plausible stamp cannot be told from the driver's: that is what DDS
-Security's permissions are for (README, "Isolation and DDS security").
+Security's permissions are for (docs/jazzy-apt.md, "Isolation and DDS security").
 
 Steps are produced in stamp order. A primary stamp older than the newest one is either a reset
 or out of order:
