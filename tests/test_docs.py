@@ -81,19 +81,21 @@ def test_every_relative_link_resolves() -> None:
         for target in _relative_links(page):
             path, _, anchor = target.partition("#")
             dest = (page.parent / path).resolve() if path else page
-            if dest == PLANT.resolve() and not PLANT.exists():
-                continue  # test_plant_page below skips explicitly
             assert dest.exists(), f"{page.relative_to(ROOT)}: {target}"
             if anchor and dest.suffix == ".md":
                 assert anchor in _anchors(dest), f"{page.relative_to(ROOT)}: {target} (no such heading)"
 
 
 def test_plant_page() -> None:
+    """The simulated plant's page is linked from the README and the decisions, and documents every
+    shipped profile and every key of a plant file."""
+    from huhr_sim_bridge.plant import _SECTIONS, shipped_plants
+
     linked_from = [p for p in _pages() if any(t.partition("#")[0].endswith("plant.md") for t in _relative_links(p))]
     assert {README, DOCS / "decisions.md"} <= set(linked_from), linked_from
-    if not PLANT.exists():
-        pytest.skip("docs/plant.md is not written yet")
-    assert PLANT.read_text().strip()
+    text = PLANT.read_text()
+    assert all(f"`{name}`" in text for name in shipped_plants())
+    assert all(f"`{section}.{key}`" in text for section, keys in _SECTIONS.items() for key in keys)
 
 
 @pytest.mark.parametrize("page", [README, CHANGELOG, *sorted(DOCS.glob("*.md"))], ids=lambda p: str(p.relative_to(ROOT)))
