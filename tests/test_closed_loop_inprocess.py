@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from huhr_bringup.inprocess import run
+from huhr_eval.inprocess import run
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
@@ -86,7 +86,7 @@ def test_without_a_range_sensor_the_pitch_change_starts_the_transition(tmp_path)
 
 
 def test_kpis_of_the_short_wall_run(trace, tmp_path) -> None:
-    from huhr_bringup.kpis import compute
+    from huhr_eval.kpis import compute
 
     f = tmp_path / "short_wall.yaml"
     f.write_text(SHORT_WALL + "expect: {yaw_error_final_rad: 0.2, transition_duration_s: 10.0, climb_height_m: 0.5}\n")

@@ -5,7 +5,7 @@ transitions and climbs it, and the run ends in bounded wall time with every step
 exactly stamped inputs.
 
 The same controller in one process (huhr_core on HuhrSim, in the order of
-huhr_bringup.inprocess, with the bridge's stamps as time) gives the same trajectory to the last
+huhr_eval.inprocess, with the bridge's stamps as time) gives the same trajectory to the last
 bit: the nodes compute what huhr_core computes, and lockstep makes the run deterministic.
 
 Needs the colcon environment (``make test`` sources it through tools/env.sh).
@@ -160,7 +160,7 @@ def test_the_robot_reaches_the_wall_and_climbs_it(run) -> None:
 
 
 def test_the_stack_reproduces_the_in_process_loop_bit_for_bit_on_one_machine(run) -> None:
-    from huhr_bringup.inprocess import run as run_in_process
+    from huhr_eval.inprocess import run as run_in_process
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
 

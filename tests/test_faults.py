@@ -207,7 +207,7 @@ def test_killed_cpg_resumes_its_oscillators_without_a_jump(crashes: Path, tmp_pa
 
 
 def test_killed_recorder_bag_recovers_and_recording_goes_on(crashes: Path, tmp_path: Path) -> None:
-    from huhr_bringup.bag import doctor
+    from huhr_bag.doctor import doctor
 
     killed_at = {k["process"]: k["sim_time"] for k in json.loads((crashes / "faults.json").read_text())["killed"]}["recorder"]
     status, lines = doctor(crashes / "bag")

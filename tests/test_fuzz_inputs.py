@@ -190,8 +190,7 @@ def fuzzed(tmp_path_factory):
     from sensor_msgs.msg import Imu, JointState, Range
     from std_msgs.msg import Float64
 
-    from huhr_bringup.run import start_controllers
-    from huhr_ros.processes import DiagnosticsWatch, Graph
+    from huhr_ros.processes import DiagnosticsWatch, Graph, start_controllers
 
     types = {"imu": Imu, "joint_states": JointState, "wall_distance": Range, "gait_mode": GaitMode, "desired_yaw": Float64,
              "hip_targets": HipTargets, "cpg_state": CpgState, "hip_efforts": HipEfforts}

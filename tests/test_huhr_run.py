@@ -51,7 +51,7 @@ def test_huhr_run_closes_the_loop_and_writes_kpis(tmp_path: Path) -> None:
     steps = round(16.0 / load_params().control.period) + 1
     for topic in ("imu", "joint_states", "wall_distance", "gait_mode", "cpg_state", "hip_targets", "hip_efforts", "thrust"):
         assert counts[f"/huhr/{topic}"] == steps, (topic, counts)
-    from huhr_bringup.bag import doctor
+    from huhr_bag.doctor import doctor
 
     status, lines = doctor(out / "bag")  # finalized on SIGINT: summary, index, metadata.yaml all agree
     assert status == 0, lines

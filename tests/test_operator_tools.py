@@ -78,7 +78,9 @@ def stack(tmp_path_factory):
     from rcl_interfaces.srv import SetParameters
     from std_srvs.srv import Trigger
 
-    from huhr_bringup.run import CONSUMERS, INPUTS, NODES, connected, start_controllers
+    from huhr_bringup.run import CONSUMERS
+    from huhr_core.graph import controller_inputs
+    from huhr_ros.processes import connected, start_controllers
     from huhr_msgs.msg import GaitMode
 
     env = ros_test_env()
@@ -92,7 +94,7 @@ def stack(tmp_path_factory):
     graph.collect(Odometry, f"{ns}/sim/ground_truth", fn=lambda m: truth.__setitem__(stamp_ns(m.header.stamp), np.array(
         [m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w])))
     graph.collect(GaitMode, f"{ns}/gait_mode", fn=lambda m: modes.__setitem__(stamp_ns(m.header.stamp), (m.mode, m.wall_index)))
-    diags = {name: DiagnosticsWatch(graph, f"{ns}/{name}") for name in NODES}
+    diags = {name: DiagnosticsWatch(graph, f"{ns}/{name}") for name in controller_inputs()}
     bridge = NodeProcess("huhr_sim_bridge.bridge_node", tmp / "bridge.log", ns, {
         "scenario": str(scenario), "mode": "lockstep", "duration": 0.0, "lockstep_timeout": 60.0, "wait_for_controller": 0.0}, env)
     procs = {"sim_bridge": bridge}
@@ -107,7 +109,7 @@ def stack(tmp_path_factory):
         assert graph.spin_until(lambda: clients["reset"].service_is_ready() or not bridge.running(), START_TIMEOUT), bridge.output()
         procs.update(start_controllers(tmp, ns, {"scenario": str(scenario)}, env))
         expected = {**CONSUMERS, "gait_mode": CONSUMERS["gait_mode"] + 1, "sim/ground_truth": 1}
-        up = graph.spin_until(lambda: connected(graph, diags, ns, expected, INPUTS) or not all(p.running() for p in procs.values()),
+        up = graph.spin_until(lambda: connected(graph, diags, ns, expected) or not all(p.running() for p in procs.values()),
                               START_TIMEOUT)
         assert up and all(p.running() for p in procs.values()), {n: p.output()[-2000:] for n, p in procs.items()}
         graph.spin_for(1.0)

@@ -22,7 +22,10 @@ PACKAGES = {
         "ament_python",
         {"rclpy", "rcl_interfaces", "diagnostic_msgs", "sensor_msgs", "huhr_msgs", "huhr_core", "python3-numpy"},
     ),
-    "src/huhr_bringup": ("ament_python", {"huhr_core", "python3-yaml", "python3-matplotlib"}),
+    "src/huhr_bag": ("ament_python", {"huhr_core", "huhr_ros", "rclpy", "python3-yaml"}),
+    "src/huhr_eval": ("ament_python", {"huhr_core", "huhr_ros", "huhr_bag", "python3-yaml", "python3-matplotlib"}),
+    "src/huhr_bench": ("ament_python", {"huhr_core", "huhr_ros", "huhr_bringup", "rclpy"}),
+    "src/huhr_bringup": ("ament_python", {"huhr_core", "python3-yaml"}),
 }
 
 

@@ -1,6 +1,6 @@
 """``huhr replay`` on the golden bags (bags/golden/): fresh controller nodes, fed the recorded
 sensors step by step, publish what the recorded run's nodes published, within the portable
-bounds of huhr_bringup.compare, on this machine's CPU and on an emulated older one: as processes
+bounds of huhr_eval.compare, on this machine's CPU and on an emulated older one: as processes
 over DDS, and (``--in-process``) in the replay's own process without DDS. The discrete fields
 (flags, modes, indices, counts) are equal exactly. Bit for bit (``--exact``) is a claim about the
 machine that recorded a bag: a bag recorded here under another set of CPU features replays under
@@ -26,8 +26,8 @@ from pathlib import Path
 
 import pytest
 
-from huhr_bringup.bagdata import OUTPUTS, read_run
-from huhr_bringup.golden import BUDGET_BYTES, bag_bytes
+from huhr_bag.reader import OUTPUTS, read_run
+from huhr_eval.golden import BUDGET_BYTES, bag_bytes
 from huhr_ros.testing import older_cpu_env, other_cpu_env, ros_test_env
 
 GOLDEN = Path(__file__).resolve().parents[1] / "bags" / "golden"
@@ -135,7 +135,7 @@ def test_a_decision_flipped_within_noise_is_named_on_the_first_line(tmp_path: Pa
     flips there and nowhere else (every other step lies farther from vartheta), as a CPU's last
     bits could flip it: the replay's first line names the decision, the step and its margin,
     instead of a table of differences."""
-    from huhr_bringup.edges import Edges
+    from huhr_eval.edges import Edges
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
 
@@ -227,7 +227,7 @@ def test_the_same_bag_replays_bit_for_bit_under_the_cpu_that_recorded_it(other_c
 
 def test_regenerate_reports_what_changed_between_two_recordings() -> None:
     """huhr golden regenerate's comparison of the old and the new bag (exact: every change shows)."""
-    from huhr_bringup.golden import changes
+    from huhr_eval.golden import changes
 
     _, same = changes(GOLDEN / "floor" / "bag", GOLDEN / "floor" / "bag")
     assert same.startswith("unchanged: every field of 8 topics is equal")
@@ -272,8 +272,8 @@ def test_a_bad_override_is_one_line_and_exit_2() -> None:
 def test_the_steps_include_dropout_ticks_and_what_each_step_waits_for(tmp_path: Path) -> None:
     """RunBag.steps and replay.due_outputs on a run whose IMU is missing at one tick: the tick is
     a step; it waits only for the outputs the bag has at it; a step with an IMU waits for all."""
-    from huhr_bringup.bagdata import RunBag
-    from huhr_bringup.replay import due_outputs
+    from huhr_bag.reader import RunBag
+    from huhr_eval.replay import due_outputs
 
     run = RunBag(path=tmp_path, run_dir=None, namespace="/huhr")
     run.stepped = {"imu": {0: b"", 2: b"", 3: b""}, "hip_efforts": {1: b"", 2: b""}, "thrust": {2: b""}}

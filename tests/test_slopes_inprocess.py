@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from huhr_bringup.inprocess import run
-from huhr_bringup.kpis import compute
+from huhr_eval.inprocess import run
+from huhr_eval.kpis import compute
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario

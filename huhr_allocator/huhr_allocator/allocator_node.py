@@ -65,7 +65,7 @@ class AllocatorNode(ControllerNode):
         self.pub = self.advertise(ThrusterCommand, "thrust", qos.CONTROL)
         self._msg = ThrusterCommand()  # filled and published each step (publish serialises it at once)
         self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
-        self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self.input("joint_states", self.read_joints), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance_and_heading_error), qos.CONTROL)
         self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
@@ -80,10 +80,6 @@ class AllocatorNode(ControllerNode):
 
     def _mode(self, msg: GaitMode):
         return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
-
-    def _joints(self, msg: JointState) -> tuple[object, str]:
-        """msgs.joint_reading, with the absurd-velocity bound of the parameter file."""
-        return msgs.joint_reading(msg, max_velocity=msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
     def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
         """The last thrust command again, stamped t (nothing before the first), within the

@@ -69,7 +69,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64, Int64
 
 from huhr_core import resume
-from huhr_core.angles import wrap_to_pi
+from huhr_core.angles import wrap_heading
 from huhr_core.attitude import attitude_from_matrix, body_attitude, heading_rate
 from huhr_core.mode import TRANSITION
 from huhr_core.params import Params
@@ -97,7 +97,7 @@ class CpgNode(ControllerNode):
         name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: plane pitches and the default desired yaw")
         self.scenario = load_scenario(name)
         self.pitches = self.scenario.pitches
-        self.desired_yaw = self._wrap(self.scenario.desired_yaw)
+        self.desired_yaw = wrap_heading(self.scenario.desired_yaw)
         self.planner = GaitPlanner(self.params)
         self._held: object | None = None  # the last CpgOutput published: the safe output, with its velocity zeroed
         resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume) to start the network from",
@@ -118,7 +118,7 @@ class CpgNode(ControllerNode):
         if resume_file:
             saved = resume.load(resume_file)
             self._held = resume.apply(saved, self.planner)
-            self.desired_yaw = self._wrap(saved.desired_yaw)
+            self.desired_yaw = wrap_heading(saved.desired_yaw)
             if not self._go:
                 self.create_subscription(Int64, "~/resume_go", lambda m, after=saved.stamp_ns: self._on_go(m, after), RESUME_GO_QOS)
             self.get_logger().info(f"re-synchronised from {resume_file}: the state of t = {self.planner.last_t:.9g} s, "
@@ -178,13 +178,8 @@ class CpgNode(ControllerNode):
             self.diag.reject("desired_yaw", f"desired_yaw = {value:g} rad is beyond gait.max_desired_yaw = {bound:g}; "
                                             f"keeping {self.desired_yaw:g} rad")
             return
-        self.desired_yaw = self._wrap(value)
+        self.desired_yaw = wrap_heading(value)
         self.diag.extra["desired_yaw"] = self.desired_yaw
-
-    @staticmethod
-    def _wrap(value: float) -> float:
-        """Into (-pi, pi]; a value already there passes unchanged (bit for bit)."""
-        return float(value) if -math.pi < value <= math.pi else float(wrap_to_pi(value))
 
     def _mode(self, msg: GaitMode):
         return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)

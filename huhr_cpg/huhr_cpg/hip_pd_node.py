@@ -45,7 +45,7 @@ class HipPdNode(ControllerNode):
         self.setup_common(["joint_states", "hip_targets"])
         self.pub = self.advertise(HipEfforts, "hip_efforts", qos.CONTROL)
         self._msg = HipEfforts()  # filled and published each step (publish serialises it at once)
-        self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self.input("joint_states", self.read_joints), qos.CONTROL)
         self.subscribe(HipTargets, "hip_targets", self.input("hip_targets", msgs.hip_targets), qos.CONTROL)
         self.join = self.make_join("joint_states", ["hip_targets"])
         self.setup_watchdog(["joint_states", "hip_targets"])
@@ -53,10 +53,6 @@ class HipPdNode(ControllerNode):
         self._zeros = np.zeros(msgs.N_LEGS)
         m = self.params.hip_motor
         self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
-
-    def _joints(self, msg: JointState) -> tuple[object, str]:
-        """msgs.joint_reading, with the absurd-velocity bound of the parameter file."""
-        return msgs.joint_reading(msg, max_velocity=msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
     def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
         """The PD on the last targets (target velocity 0), while hip_targets is silent."""

@@ -40,6 +40,7 @@ import numpy as np
 from huhr_core import frames
 from huhr_core.geometry import N_LEGS, hip_positions, thruster_layout
 from huhr_core.params import Params
+from huhr_core.scenario import plane_anchors
 from huhr_sim_bridge.plant import Plant, added_inertia, hull_mass, true_buoyancy
 
 LEG_PLANE_GROUP = 2
@@ -54,16 +55,6 @@ def arc_points(l_r: float, segments: int) -> np.ndarray:
     """(segments + 1, 3) points of the C-leg in its body frame at q = pi (hip at the origin)."""
     alpha = np.linspace(0.0, math.pi, segments + 1)
     return np.column_stack([-l_r * np.sin(alpha), np.zeros_like(alpha), -l_r * (1.0 - np.cos(alpha))])
-
-
-def plane_anchors(pitches: Sequence[float], starts: Sequence[float]) -> list[tuple[float, float]]:
-    """(x, z) of the line where each plane begins: plane k starts on plane k-1 at x = start_k."""
-    anchors = [(0.0, 0.0)]
-    for k in range(1, len(pitches)):
-        x_prev, z_prev = anchors[-1]
-        z = z_prev + (starts[k] - x_prev) * math.tan(pitches[k - 1])
-        anchors.append((starts[k], z))
-    return anchors
 
 
 def initial_height(p: Params) -> float:

@@ -34,8 +34,8 @@ from scipy.spatial.transform import Rotation
 from huhr_core.errors import HuhrError
 from huhr_core.geometry import N_LEGS, N_THRUSTERS, TRIPOD_B
 from huhr_core.params import Params
-from huhr_core.scenario import Scenario
-from huhr_sim_bridge.mjcf import build_mjcf, initial_height, plane_anchors
+from huhr_core.scenario import Scenario, plane_anchors
+from huhr_sim_bridge.mjcf import build_mjcf, initial_height
 from huhr_sim_bridge.plant import Plant, true_buoyancy
 
 JOINT_NAMES = tuple(f"hip_{i + 1}" for i in range(N_LEGS))

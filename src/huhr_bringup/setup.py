@@ -21,5 +21,11 @@ setup(
     description="The huhr command, the HUHR parameter file and the scenarios.",
     license="Apache-2.0",
     extras_require={"test": ["pytest"]},
-    entry_points={"console_scripts": ["huhr = huhr_bringup.cli:main", "recorder = huhr_bringup.recorder:main"]},
+    entry_points={
+        "console_scripts": ["huhr = huhr_bringup.cli:main"],
+        "huhr.commands": [
+            "golden = huhr_bringup.golden_cmd:add_parser",
+            "operator = huhr_bringup.operator_tools:add_parser",
+        ],
+    },
 )

@@ -26,9 +26,9 @@ import argparse
 import math
 import sys
 import time
+from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
-from huhr_bringup import golden, operator_tools, replay
 from huhr_core.errors import HuhrError
 from huhr_core.params import load_params, parameter_specs
 
@@ -63,7 +63,9 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 def _cmd_sim(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from huhr_bringup import figures, inprocess, kpis
+    from huhr_eval import figures
+    from huhr_eval import inprocess
+    from huhr_eval import kpis
     from huhr_core.scenario import load_scenario
     from huhr_sim_bridge.plant import load_plant
 
@@ -89,7 +91,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from huhr_bringup.report import write_report
+    from huhr_eval.report import write_report
     from huhr_bringup.run import run_stack
     from huhr_core.scenario import load_scenario
     from huhr_sim_bridge.plant import load_plant
@@ -121,6 +123,20 @@ PLANT_HELP = ("the simulated robot: nominal (the parameter file as it is), reali
               "huhr_sim_bridge/plants/realistic.yaml) or a plant file; the controllers always use the parameter file")
 
 
+COMMAND_HOOKS = "huhr.commands"
+"""The entry-point group through which each package adds its subcommands: an entry
+``NAME = module:add_parser`` whose ``add_parser(subparsers)`` registers them (as ros2cli's
+``ros2cli.command`` group does). huhr_bringup itself adds ``yaw``, ``echo``, ``topics`` and
+``golden`` so; huhr_bag ``bag``; huhr_eval ``replay``, ``report``, ``sweep``, ``seeds``; huhr_bench
+``bench``."""
+
+
+def command_hooks() -> list[EntryPoint]:
+    """The installed ``huhr.commands`` entry points, by name (a package found twice on the path counts once)."""
+    found = {(ep.name, ep.value): ep for ep in entry_points(group=COMMAND_HOOKS)}
+    return sorted(found.values(), key=lambda ep: ep.name)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="huhr", description="HUHR: hybrid underwater hexapod robot tools.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -150,17 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-report", action="store_true", help="do not write the report (figures, report.md, snapshots)")
     r.add_argument("--strict", action="store_true", help="exit 1 when a KPI bound of the scenario is not met")
     r.set_defaults(func=_cmd_run)
-    replay.add_parser(sub)
-    golden.add_parser(sub)
-    operator_tools.add_parsers(sub)
-    from huhr_bringup import bag, report, seeds, sweep
-
-    bag.register(sub)
-    report.register(sub)
-    sweep.add_parser(sub)
-    seeds.add_parser(sub)
-    from huhr_bringup import bench
-    bench.add_parser(sub)
+    for hook in command_hooks():
+        hook.load()(sub)
     return parser
 
 

@@ -152,7 +152,7 @@ def echo(name: str, count: int | None = None, namespace: str = DEFAULT_NAMESPACE
     """Print the messages of a topic as YAML; returns 0 (1 when --count messages do not come)."""
     from rclpy.executors import ExternalShutdownException
 
-    from huhr_bringup.msgtools import message_class, to_yaml
+    from huhr_bag.msgtools import message_class, to_yaml
 
     if count is not None and count < 1:
         raise OperatorError(f"--count {count}: must be >= 1")
@@ -277,7 +277,7 @@ def topics(window: float = 2.0) -> int:
     """List the topics with type, publishers, subscribers and rates over ``window`` s; returns 0."""
     from rclpy.qos import DurabilityPolicy
 
-    from huhr_bringup.msgtools import MessageTypeError, message_class
+    from huhr_bag.msgtools import MessageTypeError, message_class
     from huhr_ros.msgs import cdr_stamp_ns
 
     if not (window > 0 and math.isfinite(window)):
@@ -369,7 +369,7 @@ def _radians(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of radians") from None
 
 
-def add_parsers(sub: Any) -> None:
+def add_parser(sub: Any) -> None:
     """Register ``huhr yaw``, ``huhr echo`` and ``huhr topics``."""
     y = sub.add_parser("yaw", help="send a desired yaw (rad) to a running robot")
     y.add_argument("rad", type=_radians, help="desired heading in the plane the robot stands on (floor: yaw from +x; "

@@ -27,7 +27,7 @@ ROS 2 launch is not on PyPI, so this is a small supervisor (huhr_ros.processes).
 For evaluation it listens to ground truth, gait_mode, cpg_state, joint_states, leg contacts and
 thrust, checks each message as the node that consumes the topic does (``_Decoded``: a bad one is
 counted and skipped, the first valid one of a step kept), joins them by stamp, and writes
-``OUT/kpis.json`` (huhr_bringup.kpis; identical for two runs of one scenario), ``OUT/timing.json``
+``OUT/kpis.json`` (huhr_eval.kpis; identical for two runs of one scenario), ``OUT/timing.json``
 (wall time, real-time factor), ``OUT/rejections.json`` (what it skipped, and what the nodes and
 the bridge rejected) and the figures.
 ``OUT/scenario.yaml`` and ``OUT/params.yaml`` are copies of the files the run used (``huhr replay``
@@ -52,29 +52,16 @@ import numpy as np
 from tqdm import tqdm
 
 from huhr_core.errors import HuhrError
+from huhr_core.graph import BRIDGE, RECORDER_MODULE, TOPIC_TYPES, consumers, controller, controller_inputs
 from huhr_core.params import Params
 from huhr_core.scenario import KILLABLE, Scenario
+from huhr_ros.processes import START_TIMEOUT, NodeProcess, connected, controller_params, start_controllers
 from huhr_sim_bridge.plant import NOMINAL, Plant
 
-NODES = {
-    "mode_switcher": "huhr_cpg.mode_switcher_node",
-    "cpg": "huhr_cpg.cpg_node",
-    "hip_pd": "huhr_cpg.hip_pd_node",
-    "allocator": "huhr_allocator.allocator_node",
-}
-INPUTS = {  # each node must see a publisher on each of its inputs before the run starts
-    "mode_switcher": ("imu", "wall_distance"),
-    "cpg": ("imu", "gait_mode", "joint_states", "thrust"),  # the last two for its watchdog
-    "hip_pd": ("joint_states", "hip_targets"),
-    "allocator": ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"),
-}
-CONSUMERS = {  # subscriptions by the stack itself on each topic (the supervisor and recorder add theirs)
-    "imu": 3, "joint_states": 3, "wall_distance": 1, "gait_mode": 2, "cpg_state": 1, "hip_targets": 1,
-    "hip_efforts": 2, "thrust": 2,
-}
+CONSUMERS = {t: consumers(t) for t in TOPIC_TYPES if consumers(t)}
+"""Subscriptions of the graph's nodes on each topic (the supervisor and the recorder add theirs)."""
 WATCHED = ("sim/ground_truth", "sim/leg_contacts", "gait_mode", "cpg_state", "joint_states", "hip_targets", "thrust")
 """Topics the supervisor itself listens to (for the KPIs)."""
-START_TIMEOUT = 90.0
 NORMAL_LOCKSTEP_TIMEOUT = 5.0
 """The bridge's lockstep_timeout in a run, from the reset on: the most wall time a step whose
 commands do not come costs (the bridge cannot tell a late command from one that never comes; it
@@ -90,7 +77,7 @@ FAULT_STEP_WALL = 0.2
 """... and while a node is down: the bridge steps every 0.2 wall seconds, with what commands came
 (the command-silence rule for the others) and the other nodes' safe outputs: sim time runs at a
 steady 0.1x real time, whether the safe outputs come at once or not at all."""
-OUTPUTS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
+RESTART_MARKS = {"mode_switcher": "mode", "cpg": "targets", "allocator": "thrust"}
 """The nodes whose output is in every step of the run's record: one of them is back at the first step
 after it was found dead that the supervisor has whole (STEP_TOPICS); hip_pd and the recorder are
 back by their diagnostics."""
@@ -98,11 +85,6 @@ STEP_TOPICS = ("truth", "mode", "cpg", "joints", "contacts", "thrust", "targets"
 """The collected topics a step of the run's record (run.npz, ``_arrays``) has."""
 RESTARTABLE = KILLABLE
 """What the supervisor restarts (the bridge is the robot): the processes a scenario may kill."""
-JOIN_TIMEOUT_S = 30.0
-"""The nodes' join_timeout here: in lockstep (and in ``huhr replay``) every exactly stamped input
-does come, however loaded the machine; the default 1 s would drop a step whose input is late."""
-
-
 class RunError(HuhrError):
     """A process of the stack failed."""
 
@@ -356,7 +338,7 @@ def write_rejections(out: Path, data: Mapping[str, Any], diags: Mapping[str, Any
 
 
 def _arrays(data: Mapping[str, Any], scenario: Scenario) -> SimpleNamespace:
-    """Per-step arrays for huhr_bringup.kpis, over the stamps every topic has a valid message for."""
+    """Per-step arrays for huhr_eval.kpis, over the stamps every topic has a valid message for."""
     stamps = sorted(set.intersection(*(set(data[k]) for k in ("truth", "mode", "cpg", "joints", "contacts", "thrust", "targets"))))
     if not stamps:
         raise RunError("no step has a valid message on every topic the KPIs need (see rejections.json and logs/)")
@@ -388,8 +370,8 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     from std_msgs.msg import Float64
     from std_srvs.srv import Trigger
 
-    from huhr_bringup.kpis import compute, write_tables
-    from huhr_ros.processes import DiagnosticsWatch, Graph, NodeProcess
+    from huhr_eval.kpis import compute, write_tables
+    from huhr_ros.processes import DiagnosticsWatch, Graph
 
     out.mkdir(parents=True, exist_ok=True)
     for source, name in ((scenario.source, "scenario.yaml"), (params.source, "params.yaml")):  # what `huhr replay` reads
@@ -403,14 +385,14 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     common = {"params_file": params.source, "scenario": scenario.source}
     graph = Graph("huhr_run", executor="events")  # it only collects: a fraction of the CPU (huhr_ros.processes)
     data = _collectors(graph, namespace, params, scenario)
-    diags = {name: DiagnosticsWatch(graph, f"{namespace}/{name}") for name in NODES}
+    diags = {name: DiagnosticsWatch(graph, f"{namespace}/{name}") for name in controller_inputs()}
     recorder_diag = DiagnosticsWatch(graph, f"{namespace}/recorder")
     bridge_diag = DiagnosticsWatch(graph, f"{namespace}/sim_bridge")
     yaw_pub = graph.publisher(Float64, f"{namespace}/desired_yaw")
     procs: dict[str, Any] = {}
     supervisor: _Supervisor | None = None
     try:
-        procs["sim_bridge"] = NodeProcess("huhr_sim_bridge.bridge_node", logs / "sim_bridge.log", namespace, {
+        procs["sim_bridge"] = NodeProcess(BRIDGE.module, logs / "sim_bridge.log", namespace, {
             **common, "mode": "lockstep", "duration": float(scenario.duration), "seed": scenario.seed,
             "plant": plant.source if plant is not None and not plant.nominal else "nominal",
             "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0,
@@ -421,7 +403,7 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
         if not graph.spin_until(lambda: reset.service_is_ready() or not procs["sim_bridge"].running(), START_TIMEOUT):
             raise RunError("sim_bridge: did not come up (see logs/sim_bridge.log)")
         procs.update(start_controllers(logs, namespace, common, env))
-        recording = record and importlib.util.find_spec("huhr_bringup.recorder") is not None
+        recording = record and importlib.util.find_spec(RECORDER_MODULE) is not None
         if recording:
             procs["recorder"] = _start_recorder(out, logs, namespace, env)
         expected = expected_subscriptions(set(CONSUMERS) | set(WATCHED), recording)
@@ -486,8 +468,8 @@ def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/
     table["steps_evaluated"] = len(run.t)
     write_tables(out, table)
     np.savez_compressed(out / "run.npz", **vars(run))
-    from huhr_bringup import figures
-    from huhr_bringup.kpis import ground_truth_heading
+    from huhr_eval import figures
+    from huhr_eval.kpis import ground_truth_heading
     from huhr_core.attitude import body_attitude
 
     run.heading = ground_truth_heading(run, scenario)
@@ -500,28 +482,6 @@ def expected_subscriptions(topics: Any, recording: bool) -> dict[str, int]:
     """The subscriptions ``huhr run``'s stack has on each topic: its nodes' (CONSUMERS), the
     supervisor's own (WATCHED) and the recorder's when it records."""
     return {t: CONSUMERS.get(t, 0) + (t in WATCHED) + int(recording) for t in topics}
-
-
-def start_controllers(logs: Path, namespace: str, params: Mapping[str, Any], env: Mapping[str, str]) -> dict[str, Any]:
-    """The four controller nodes (NODES) as processes in ``namespace``, each logging to ``logs/<name>.log``,
-    with ``join_timeout`` = JOIN_TIMEOUT_S and ``diagnostics_period`` = 0.2 s unless ``params`` sets them."""
-    from huhr_ros.processes import NodeProcess
-
-    params = controller_params(params)
-    return {name: NodeProcess(module, logs / f"{name}.log", namespace, params, env) for name, module in NODES.items()}
-
-
-def controller_params(params: Mapping[str, Any]) -> dict[str, Any]:
-    """The parameters huhr run gives every controller node: ``params`` over JOIN_TIMEOUT_S and a 0.2 s diagnostics period."""
-    return {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": 0.2, **params}
-
-
-def connected(graph: Any, diags: Mapping[str, Any], namespace: str, expected: Mapping[str, int],
-              inputs: Mapping[str, tuple[str, ...]] = INPUTS) -> bool:
-    """Each node reports (its /diagnostics) a publisher on each of its ``inputs``, and the graph shows
-    at least ``expected[topic]`` subscriptions on each topic."""
-    ok = all(diags[n].count(f"publishers_{topic}") >= 1 for n, topics in inputs.items() for topic in topics)
-    return ok and all(graph.node.count_subscribers(f"{namespace}/{t}") >= n for t, n in expected.items())
 
 
 def _pause(graph: Any, client: Any) -> int | None:
@@ -549,10 +509,9 @@ def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]],
 
 
 def _start_recorder(out: Path, logs: Path, namespace: str, env: Mapping[str, str], attempt: int = 0) -> Any:
-    from huhr_ros.processes import NodeProcess
 
     suffix = f".{attempt}" if attempt else ""
-    return NodeProcess("huhr_bringup.recorder", logs / f"recorder{suffix}.log", namespace,
+    return NodeProcess(RECORDER_MODULE, logs / f"recorder{suffix}.log", namespace,
                        {"output": str(out / f"bag{suffix}"), "use_sim_time": True}, env)
 
 
@@ -650,7 +609,8 @@ class _Supervisor:
                 params.update(self._resume_wait(), resume_go=True)
                 self._resume_go(None)
             self.diags[name].latest = {}
-            self.procs[name] = NodeProcess(NODES[name], self.logs / f"{name}.{event.attempt}.log", self.namespace, params, self.env)
+            log = self.logs / f"{name}.{event.attempt}.log"
+            self.procs[name] = NodeProcess(controller(name).module, log, self.namespace, params, self.env)
         self.down[name] = event
 
     def _going_on(self, name: str, back: float) -> bool:
@@ -740,8 +700,8 @@ class _Supervisor:
 
     def _back_at(self, name: str, event: Any) -> float | None:
         died_ns = round(event.died_at * 1e9)
-        if name in OUTPUTS:
-            later = self.data[OUTPUTS[name]].valid_after(died_ns)
+        if name in RESTART_MARKS:
+            later = self.data[RESTART_MARKS[name]].valid_after(died_ns)
             # whole: every topic of the step as well, so that the restarted node's first step in the
             # run's record is the one it is back at
             whole = [s for s in later if all(s in self.data[k] for k in STEP_TOPICS)]

@@ -1,4 +1,4 @@
-# Issue 6's process-fault test: climbing the paper's vertical wall (0.55 m ahead), huhr run
+# The process-fault test's scenario: climbing the paper's vertical wall (0.55 m ahead), huhr run
 # kills (SIGKILL) the allocator, the mode switcher, the cpg node, then the recorder, mid-climb.
 # The supervisor restarts each (huhr_bringup.restarts); the cpg node resumes from the last
 # cpg_state, the mode switcher from the last gait_mode (huhr_core.resume). The robot must stay on the wall and climb on; OUT/faults.json lists it all.

@@ -1,4 +1,4 @@
-# Issue 6's watchdog test: climbing the paper's vertical wall (0.55 m ahead, as the golden
+# The watchdog test's scenario: climbing the paper's vertical wall (0.55 m ahead, as the golden
 # "climb" bag), first the IMU goes silent for 2 s mid-climb, later the hip encoders for 1 s.
 # IMU: the controllers freeze the gait and hold the adhesion thrust (safety.watchdog_timeout).
 # Encoders: the hip PD cannot close its loop and stops; the driver (the sim bridge) holds the

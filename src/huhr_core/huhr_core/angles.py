@@ -21,3 +21,9 @@ def wrap_to_pi(angle: ArrayLike) -> NDArray[np.float64] | float:
     if wrapped.ndim == 0:
         return float(wrapped)
     return wrapped
+
+
+def wrap_heading(value: float) -> float:
+    """A heading into (-pi, pi] as a float; a value already there passes unchanged (bit for bit),
+    so that an operator's yaw command and its report compare equal."""
+    return float(value) if -math.pi < value <= math.pi else float(wrap_to_pi(value))

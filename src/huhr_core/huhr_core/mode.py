@@ -58,7 +58,7 @@ class Decision:
 @dataclass(frozen=True)
 class Decisions:
     """The inputs and thresholds of the decisions of the last :meth:`ModeSwitcher.update`, for
-    measuring how close a run comes to their edges (huhr_bringup.edges). ``legs``: the pitch
+    measuring how close a run comes to their edges (huhr_eval.edges). ``legs``: the pitch
     levels at which the middle and rear legs take the next plane, when the transition branch ran."""
 
     c1: Decision

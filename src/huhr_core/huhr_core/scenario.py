@@ -12,7 +12,7 @@ coefficient ``mu``. It also gives:
     current:      [vx, vy, vz]  water velocity, world ENU (m/s)
     seed:         sensor-noise seed
     duration:     sim seconds
-    expect:       {kpi: bound}  what a successful run must achieve (huhr_bringup.kpis)
+    expect:       {kpi: bound}  what a successful run must achieve (huhr_eval.kpis)
     faults:       [{drop, at, duration} | {kill, at}]  fault injection:
                   ``drop: imu`` (or joint_states, wall_distance): the sim bridge publishes none of
                   that sensor for ``duration`` sim seconds from ``at``; ``kill: allocator`` (or
@@ -23,6 +23,7 @@ coefficient ``mu``. It also gives:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -108,6 +109,21 @@ class Scenario:
     @property
     def frictions(self) -> tuple[float, ...]:
         return tuple(p.mu for p in self.planes)
+
+    @property
+    def anchors(self) -> list[tuple[float, float]]:
+        """(x, z) of the line where each plane begins (plane_anchors)."""
+        return plane_anchors(self.pitches, self.starts)
+
+
+def plane_anchors(pitches: Sequence[float], starts: Sequence[float]) -> list[tuple[float, float]]:
+    """(x, z) of the line where each plane begins: plane k starts on plane k-1 at x = start_k."""
+    anchors = [(0.0, 0.0)]
+    for k in range(1, len(pitches)):
+        x_prev, z_prev = anchors[-1]
+        z = z_prev + (starts[k] - x_prev) * math.tan(pitches[k - 1])
+        anchors.append((starts[k], z))
+    return anchors
 
 
 def scenario_dirs() -> list[Path]:

@@ -40,7 +40,7 @@ from huhr_core.params import Params
 from huhr_ros import qos
 from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
-from huhr_ros.msgs import cdr_stamp_ns, set_stamp, stamp_ns
+from huhr_ros.msgs import ABSURD_VELOCITY_FACTOR, cdr_stamp_ns, joint_reading, set_stamp, stamp_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
 from huhr_ros.sync import Joined, StampJoin
 from huhr_ros.watchdog import Watchdog
@@ -255,6 +255,11 @@ class ControllerNode(Node, metaclass=ABCMeta):
     def on_joined(self, join: StampJoin, joined: Any) -> None:
         """A step resolved by the timer: computed as from a callback."""
         self._compute([joined])
+
+    def read_joints(self, msg: Any) -> tuple[object, str]:
+        """A sensor_msgs/JointState as msgs.joint_reading, with the absurd-velocity bound of the
+        parameter file: the joint_states reader of every node that takes the encoders."""
+        return joint_reading(msg, max_velocity=ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
     def input(self, name: str, convert: Callable[[Any], tuple[Any, str]]) -> Callable[[Any], None]:
         """Subscription callback for input ``name`` of ``self.join``: checks the message with

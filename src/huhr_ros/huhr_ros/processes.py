@@ -16,7 +16,17 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from huhr_core.graph import CONTROLLERS, controller_inputs
 from huhr_ros import qos
+
+START_TIMEOUT = 90.0
+"""Wall seconds a stack (``huhr run``, ``huhr replay``, the benchmarks) has to connect."""
+JOIN_TIMEOUT_S = 30.0
+"""The controller nodes' join_timeout when a launcher starts them: in lockstep (and in ``huhr
+replay``) every exactly stamped input does come, however loaded the machine; the node's default
+of 1 s would drop a step whose input is late."""
+DIAGNOSTICS_PERIOD_S = 0.2
+"""The diagnostics period a launcher gives the nodes: it waits on their /diagnostics to start."""
 
 
 def _param_text(value: Any) -> str:
@@ -147,3 +157,25 @@ class DiagnosticsWatch:
 
     def count(self, key: str) -> int:
         return int(self.latest.get(key, "0"))
+
+
+def controller_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    """The parameters a launcher gives every controller node: ``params`` over JOIN_TIMEOUT_S and
+    DIAGNOSTICS_PERIOD_S."""
+    return {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": DIAGNOSTICS_PERIOD_S, **params}
+
+
+def start_controllers(logs: Path, namespace: str, params: Mapping[str, Any], env: Mapping[str, str]) -> dict[str, NodeProcess]:
+    """The four controller nodes (huhr_core.graph.CONTROLLERS) as processes in ``namespace``, each
+    logging to ``logs/<name>.log``, with ``controller_params(params)``."""
+    params = controller_params(params)
+    return {node.name: NodeProcess(node.module, logs / f"{node.name}.log", namespace, params, env) for node in CONTROLLERS}
+
+
+def connected(graph: Graph, diags: Mapping[str, DiagnosticsWatch], namespace: str, expected: Mapping[str, int],
+              inputs: Mapping[str, tuple[str, ...]] | None = None) -> bool:
+    """Each node reports (its /diagnostics) a publisher on each of its ``inputs`` (default: the
+    graph's), and the graph shows at least ``expected[topic]`` subscriptions on each topic."""
+    inputs = controller_inputs() if inputs is None else inputs
+    ok = all(diags[n].count(f"publishers_{topic}") >= 1 for n, topics in inputs.items() for topic in topics)
+    return ok and all(graph.node.count_subscribers(f"{namespace}/{t}") >= n for t, n in expected.items())

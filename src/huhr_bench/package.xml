@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>huhr_bench</name>
+  <version>0.1.0</version>
+  <description>HUHR benchmarks: the node set, the replays and the simulator against the DDS and MuJoCo floors.</description>
+  <maintainer email="huhr-maintainers@example.com">HUHR maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>huhr_core</exec_depend>
+  <exec_depend>huhr_ros</exec_depend>
+  <exec_depend>huhr_bag</exec_depend>
+  <exec_depend>huhr_eval</exec_depend>
+  <exec_depend>huhr_bringup</exec_depend>
+  <exec_depend>huhr_msgs</exec_depend>
+  <exec_depend>huhr_sim_bridge</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

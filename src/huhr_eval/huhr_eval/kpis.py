@@ -1,0 +1,145 @@
+"""KPIs of a run, computed from ground truth (evaluation only; no controller reads these).
+
+Input: per-control-step arrays (an in-process Trace, or the same arrays read back from a bag):
+t, position (N, 3) and orientation (N, 4, xyzw) of base_link in ENU, mode, wall_index,
+desired_yaw, q (encoder angles), stance (a_i), in_contact, slip, normal_force,
+tangential_force, thrust, saturated.
+
+| key | meaning |
+| --- | --- |
+| yaw_error_final_rad | mean |heading error| over the last 5 s on the floor before the first transition |
+| yaw_converge_s | first time from which the floor heading stays inside +-0.2 rad until the transition |
+| transition_start_s, transition_duration_s | c1 and c2 of the first transition (the longest, if several) |
+| climb_height_m | distance climbed up the last plane, along its slope |
+| max_stance_slip_ratio | worst per-leg slip distance in stance contact over the distance the body rolled meanwhile |
+| min_normal_force_margin | worst 1 - |f_t| / (mu N) over stance contacts with N > 1 N (0: at the friction limit) |
+| max_abs_thrust_n, saturated_fraction | thrust peak, and the share of steps with any thruster saturated |
+| yaw_step_error_rad | after the last operator yaw command + 10 s: mean |heading error| (yaw_step) |
+| fell_off | the robot ended more than 0.5 m from every plane |
+| success | reached and climbed the last plane, did not fall off, and met every ``expect`` bound |
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from huhr_core.angles import wrap_to_pi
+from huhr_core.attitude import body_attitude, plane_heading, plane_normal
+from huhr_core.mode import CLIMB, TRANSITION
+from huhr_core.params import Params
+from huhr_core.scenario import Scenario
+
+YAW_BAND = 0.2
+FALL_DISTANCE = 0.5
+LOWER_IS_BETTER = {"yaw_error_final_rad", "transition_duration_s", "max_stance_slip_ratio", "yaw_step_error_rad", "yaw_converge_s"}
+
+
+def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
+    idx = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    return list(zip(idx[0::2], idx[1::2]))
+
+
+def ground_truth_heading(run: Any, scenario: Scenario) -> np.ndarray:
+    """Heading of the true orientation in the plane the robot stands on (nearest by pitch)."""
+    pitches = np.array(scenario.pitches)
+    out = np.empty(len(run.t))
+    for k, (q, wall) in enumerate(zip(run.orientation, run.wall_index)):
+        pitch = body_attitude(q, 0.0).pitch
+        candidates = pitches[max(int(wall) - 1, 0) : int(wall) + 1]
+        ref = float(candidates[np.argmin(np.abs(candidates - pitch))])
+        out[k] = plane_heading(q, ref)
+    return out
+
+
+def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
+    """The KPI table of the module docstring."""
+    t = np.asarray(run.t, dtype=float)
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else params.control.period
+    mode, wall = np.asarray(run.mode), np.asarray(run.wall_index)
+    heading = ground_truth_heading(run, scenario)
+    error = np.abs(wrap_to_pi(heading - np.asarray(run.desired_yaw, dtype=float)))
+    k: dict[str, Any] = {}
+
+    trans = _segments(mode == TRANSITION)
+    first = trans[0][0] if trans else len(t)
+    floor = np.arange(first)
+    last5 = floor[t[floor] >= t[first - 1] - 5.0] if first > 0 else floor
+    k["yaw_error_final_rad"] = float(np.mean(error[last5])) if last5.size else math.nan
+    outside = np.flatnonzero(error[floor] > YAW_BAND)
+    k["yaw_converge_s"] = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < first else (0.0 if not outside.size else math.nan)
+    if trans:
+        durations = [t[min(b, len(t) - 1)] - t[a] for a, b in trans]
+        k["transition_start_s"] = float(t[trans[0][0]])
+        k["transition_duration_s"] = float(max(durations))
+        k["transitions"] = [[float(t[a]), float(d)] for (a, _), d in zip(trans, durations)]
+    else:
+        k["transition_start_s"] = k["transition_duration_s"] = math.nan
+        k["transitions"] = []
+
+    last = len(scenario.planes) - 1
+    on_last = np.flatnonzero((wall == last) & (mode == CLIMB))
+    reached = last == 0 or bool(on_last.size)
+    if last > 0 and on_last.size:
+        pitch = scenario.planes[last].pitch
+        up = np.array([math.cos(pitch), 0.0, math.sin(pitch)])
+        k["climb_height_m"] = float((run.position[-1] - run.position[on_last[0]]) @ up)
+    else:
+        k["climb_height_m"] = 0.0
+
+    travel = np.linalg.norm(np.diff(np.asarray(run.position, dtype=float), axis=0), axis=1)
+    contact = np.asarray(run.in_contact, dtype=bool)[1:] & np.asarray(run.stance, dtype=bool)[1:]
+    slip = (np.asarray(run.slip)[1:] * contact).sum(axis=0) * dt
+    rolled = (travel[:, None] * contact).sum(axis=0)  # body travel while each leg is in stance contact
+    ratio = np.where(rolled > 1e-6, slip / np.maximum(rolled, 1e-9), 0.0)
+    k["max_stance_slip_ratio"] = float(ratio.max())
+    k["stance_slip_ratio_per_leg"] = [float(r) for r in ratio]
+
+    normal = np.asarray(run.normal_force, dtype=float)
+    tangential = np.asarray(run.tangential_force, dtype=float)
+    loaded = np.asarray(run.in_contact, dtype=bool) & np.asarray(run.stance, dtype=bool) & (normal > 1.0)
+    margin = 1.0 - tangential[loaded] / (params.allocation.mu * normal[loaded])
+    k["min_normal_force_margin"] = float(margin.min()) if margin.size else math.nan
+
+    thrust = np.asarray(run.thrust, dtype=float)
+    k["max_abs_thrust_n"] = float(np.abs(thrust).max())
+    k["saturated_fraction"] = float(np.asarray(run.saturated, dtype=bool).any(axis=1).mean())
+
+    if scenario.yaw_commands:
+        after = t >= scenario.yaw_commands[-1][0] + 10.0
+        k["yaw_step_error_rad"] = float(np.mean(error[after])) if after.any() else math.nan
+
+    anchors = scenario.anchors
+    distances = [
+        (run.position[-1] - np.array([x, 0.0, z])) @ plane_normal(p) for (x, z), p in zip(anchors, scenario.pitches)
+    ]
+    k["fell_off"] = bool(min(distances) > FALL_DISTANCE)
+
+    failures = [] if reached else ["did not reach the last plane"]
+    if k["fell_off"]:
+        failures.append("fell off")
+    for key, bound in scenario.expect:
+        value = k.get(key, math.nan)
+        ok = value <= bound if key in LOWER_IS_BETTER else value >= bound
+        if not (isinstance(value, float) and math.isfinite(value) and ok):
+            failures.append(f"{key} = {value:.3g} (bound {bound:g})")
+    k["failures"] = failures
+    k["success"] = not failures
+    return k
+
+
+TIMING_KEYS = ("wall_time_s", "real_time_factor")
+"""Entries of a KPI table that depend on the machine, not on the run: kept out of kpis.json."""
+
+
+def write_tables(out: Path, table: dict[str, Any]) -> None:
+    """``out/kpis.json`` (the KPIs: identical for two runs of one scenario on one machine) and
+    ``out/timing.json`` (wall time and real-time factor of this run)."""
+    kpis = {key: value for key, value in table.items() if key not in TIMING_KEYS}
+    (out / "kpis.json").write_text(json.dumps(kpis, indent=2) + "\n")
+    timing = {key: table[key] for key in TIMING_KEYS if key in table}
+    (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")

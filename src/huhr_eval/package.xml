@@ -1,0 +1,29 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>huhr_eval</name>
+  <version>0.1.0</version>
+  <description>HUHR evaluation: huhr replay, the golden bags, the KPIs against the paper, reports and figures, MuJoCo snapshots, sweeps and seed campaigns.</description>
+  <maintainer email="huhr-maintainers@example.com">HUHR maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>huhr_core</exec_depend>
+  <exec_depend>huhr_ros</exec_depend>
+  <exec_depend>huhr_bag</exec_depend>
+  <exec_depend>huhr_cpg</exec_depend>
+  <exec_depend>huhr_allocator</exec_depend>
+  <exec_depend>huhr_sim_bridge</exec_depend>
+  <exec_depend>huhr_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
