@@ -76,7 +76,7 @@ class Allocator:
     @property
     def n(self) -> int:
         """Number of thrusters."""
-        return self.effectiveness.shape[1]
+        return int(self.effectiveness.shape[1])
 
     def allocate(self, wrench: ArrayLike, preset: ArrayLike | None = None) -> AllocationResult:
         """Thrusts that produce ``wrench`` (6,) on top of the thrust vector ``preset`` (n,).

@@ -45,7 +45,8 @@ def attitude_from_quaternion(q_xyzw: ArrayLike) -> Attitude:
 
 def quaternion_from_attitude(att: Attitude) -> np.ndarray:
     """Inverse of attitude_from_quaternion: a base_link-in-ENU quaternion (x, y, z, w)."""
-    return Rotation.from_euler("ZYX", [att.yaw, -att.pitch, att.roll]).as_quat()
+    q_xyzw: np.ndarray = Rotation.from_euler("ZYX", [att.yaw, -att.pitch, att.roll]).as_quat()
+    return q_xyzw
 
 
 def plane_heading(q_xyzw: ArrayLike, plane_pitch: float) -> float:

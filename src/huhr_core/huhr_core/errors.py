@@ -24,7 +24,7 @@ class FileRuleError(HuhrError):
         self.rule = rule
         super().__init__(f"{source}: {self.what} '{key}' {rule}")
 
-    def __reduce__(self) -> tuple:
+    def __reduce__(self) -> tuple[type[FileRuleError], tuple[str, str, str]]:
         """Pickle by the three parts, so the error crosses a process pool (``huhr sweep``) intact."""
         return type(self), (self.source, self.key, self.rule)
 

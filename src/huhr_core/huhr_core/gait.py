@@ -86,7 +86,8 @@ def swing_angle(theta_s: ArrayLike, delta: ArrayLike, k: float, theta_s_next: Ar
     """
     ts = np.asarray(theta_s, dtype=float)
     nxt = ts if theta_s_next is None else np.asarray(theta_s_next, dtype=float)
-    return 2.0 * np.pi - 0.5 * (ts + nxt) + k * np.asarray(delta, dtype=float)
+    theta_t: NDArray[np.float64] = 2.0 * np.pi - 0.5 * (ts + nxt) + k * np.asarray(delta, dtype=float)
+    return theta_t
 
 
 def support_angles_on_planes(

@@ -135,7 +135,8 @@ class HopfNetwork:
     @property
     def phase(self) -> NDArray[np.float64]:
         """atan2(v_i, u_i), rad, in (-pi, pi]."""
-        return np.arctan2(self.state[:, 1], self.state[:, 0])
+        phase: NDArray[np.float64] = np.arctan2(self.state[:, 1], self.state[:, 0])
+        return phase
 
     @property
     def stance(self) -> NDArray[np.bool_]:

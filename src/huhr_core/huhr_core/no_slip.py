@@ -48,7 +48,8 @@ def required_pressing(
     do not pull a leg off its plane).
     """
     need = np.maximum(margin * np.abs(np.asarray(f_tau_x, dtype=float)) / mu, min_normal_force)
-    return np.maximum(need - np.asarray(f_tau_y, dtype=float), 0.0)
+    f_ty: NDArray[np.float64] = np.maximum(need - np.asarray(f_tau_y, dtype=float), 0.0)
+    return f_ty
 
 
 def touchpoint_rotation(theta: float, phi: float, wall_pitch: float) -> NDArray[np.float64]:
@@ -83,4 +84,5 @@ def pressing_force_along(f_ty: ArrayLike, stance: ArrayLike, normals: ArrayLike)
     where (5) holds and stays exact when the heading is not along the slope.
     """
     f = np.asarray(f_ty, dtype=float) * np.asarray(stance, dtype=float)
-    return -(f[:, None] * np.asarray(normals, dtype=float)).sum(axis=0)
+    pressing: NDArray[np.float64] = -(f[:, None] * np.asarray(normals, dtype=float)).sum(axis=0)
+    return pressing

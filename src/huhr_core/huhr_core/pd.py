@@ -44,4 +44,5 @@ def pd_torque(
             if not np.isfinite(a).all():
                 raise ValueError(f"{name} must be finite, got {a}")
     tau = kp * wrap_to_pi(qd - qm) + kd * (dqd - dqm)  # position_error
-    return np.minimum(np.maximum(tau, -effort_limit), effort_limit)  # np.clip, cheaper
+    clamped: NDArray[np.float64] = np.minimum(np.maximum(tau, -effort_limit), effort_limit)  # np.clip, cheaper
+    return clamped

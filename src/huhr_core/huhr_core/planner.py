@@ -24,9 +24,8 @@ Refinements of the paper, all to keep the stance legs from slipping (docs/decisi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray

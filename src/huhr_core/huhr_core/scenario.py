@@ -26,12 +26,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
+from typing import Any, cast
 
 from huhr_core.errors import ScenarioError, read_yaml
 from huhr_core.params import bringup_dir
-
 
 
 @dataclass(frozen=True)
@@ -197,7 +195,7 @@ def load_scenario(name_or_file: str) -> Scenario:
     duration = _number(source, "duration", doc.get("duration"))
     if duration <= 0:
         raise ScenarioError(source, "duration", f"must be > 0 s, got {duration:g}")
-    commands = []
+    commands: list[tuple[float, float]] = []
     for i, entry in enumerate(doc.get("yaw_commands", []) or []):
         key = f"yaw_commands[{i}]"
         if not isinstance(entry, dict) or set(entry) != {"t", "yaw"}:
@@ -225,7 +223,8 @@ def load_scenario(name_or_file: str) -> Scenario:
         source=source,
         start_xy=(_number(source, "start.x", start_doc.get("x", 0.0)), _number(source, "start.y", start_doc.get("y", 0.0))),
         yaw_commands=tuple(commands),
-        current=tuple(_number(source, f"current[{i}]", v) for i, v in enumerate(current)),
+        # A tuple of 3: the list has 3 entries (checked above).
+        current=cast(tuple[float, float, float], tuple(_number(source, f"current[{i}]", v) for i, v in enumerate(current))),
         seed=seed,
         expect=tuple((str(k), _number(source, f"expect.{k}", v)) for k, v in expect_doc.items()),
         faults=faults,
@@ -240,6 +239,7 @@ def _faults(source: str, doc: Any) -> tuple[Fault, ...]:
     out = []
     for i, entry in enumerate(doc):
         key = f"faults[{i}]"
+        allowed: tuple[str, ...]
         if isinstance(entry, dict) and set(entry) == {"drop", "at", "duration"}:
             kind, allowed = "drop", DROPPABLE
         elif isinstance(entry, dict) and set(entry) == {"kill", "at"}:

@@ -12,8 +12,8 @@ from huhr_core import frames
 from huhr_core.angles import wrap_to_pi
 from huhr_core.attitude import (
     Attitude,
-    attitude_from_quaternion,
     attitude_from_matrix,
+    attitude_from_quaternion,
     body_attitude,
     heading_rate,
     plane_heading,
