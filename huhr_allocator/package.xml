@@ -7,18 +7,13 @@
   <maintainer email="huhr-maintainers@example.com">HUHR maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <depend>rclpy</depend>
-  <depend>std_msgs</depend>
-  <depend>geometry_msgs</depend>
   <depend>huhr_msgs</depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-catkin-pkg</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -8,7 +8,6 @@
   <license>Apache-2.0</license>
 
   <depend>rclpy</depend>
-  <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>huhr_msgs</depend>
@@ -18,18 +17,16 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
-  <!-- MuJoCo (PyPI: mujoco) has no rosdep key we rely on; it is installed from
-       requirements/requirements.txt by `make setup`. Offscreen rendering uses
-       Debian's libosmesa6 (MUJOCO_GL=osmesa). -->
+  <!-- MuJoCo from PyPI (mujoco): a pip key, which rosdep cannot install on Ubuntu 24.04 outside a venv
+       (PEP 668); docs/jazzy-apt.md installs it in the venv. -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-catkin-pkg</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -9,13 +9,20 @@
 
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_ros</exec_depend>
+  <exec_depend>huhr_bag</exec_depend>
+  <exec_depend>huhr_eval</exec_depend>
+  <exec_depend>huhr_msgs</exec_depend>
+  <exec_depend>huhr_sim_bridge</exec_depend>
+  <!-- The controller nodes huhr run starts by module name (huhr_core.graph.CONTROLLERS). -->
   <exec_depend>huhr_cpg</exec_depend>
   <exec_depend>huhr_allocator</exec_depend>
-  <exec_depend>huhr_sim_bridge</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

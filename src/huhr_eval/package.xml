@@ -10,18 +10,22 @@
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_ros</exec_depend>
   <exec_depend>huhr_bag</exec_depend>
+  <exec_depend>huhr_sim_bridge</exec_depend>
+  <!-- The controller nodes the replays start by module name (huhr_core.graph.CONTROLLERS). -->
   <exec_depend>huhr_cpg</exec_depend>
   <exec_depend>huhr_allocator</exec_depend>
-  <exec_depend>huhr_sim_bridge</exec_depend>
-  <exec_depend>huhr_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
+  <!-- MuJoCo from PyPI, for the snapshots: a pip key (docs/jazzy-apt.md installs it in the venv).
+       Offscreen rendering uses Debian's libosmesa6 (MUJOCO_GL=osmesa). -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>huhr_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
