@@ -23,7 +23,9 @@ from typing import Any
 
 import yaml
 
-from huhr_bag.scan import BagError, Diagnosis, NotABagError, diagnose
+from huhr_bag.errors import BagError, NotABagError
+from huhr_bag.scan import Diagnosis, diagnose
+from huhr_bag.writer import COMPRESSIONS, BagWriter
 
 __all__ = ["BagError", "NotABagError", "RecoverResult", "doctor", "info_lines", "recover", "add_parser"]
 
@@ -89,8 +91,6 @@ def _channel_qos(channel: Any, fallback: list[dict[str, Any]]) -> list[dict[str,
 
 def recover(path: Path, out: Path | None = None, compression: str = "zstd") -> RecoverResult:
     """Rewrite every intact message of the bag at ``path`` into a new bag (module docstring)."""
-    from huhr_bag.writer import COMPRESSIONS, BagWriter
-
     path = Path(path)
     if compression not in COMPRESSIONS:
         raise BagError(f"--compression must be one of {', '.join(COMPRESSIONS)}, got {compression!r}")

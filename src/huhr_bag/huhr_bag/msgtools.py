@@ -9,15 +9,12 @@ from __future__ import annotations
 
 import importlib
 import math
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
-from huhr_core.errors import HuhrError
-
-
-class MessageTypeError(HuhrError):
-    """A message type that cannot be imported here."""
+from huhr_bag.errors import MessageTypeError
 
 
 def message_class(typename: str) -> type:
@@ -47,31 +44,41 @@ def header_stamp_ns(msg: Any) -> int | None:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
+def _leaves(msg: Any, prefix: str = "") -> Iterator[tuple[str, str, Any]]:
+    """(dotted field path, rosidl type name, value) of every field that is not a message, in field
+    order: nested messages are walked into (``header.stamp.sec``), arrays of messages with their
+    index (``status[0].name``)."""
+    for name, typename in type(msg).get_fields_and_field_types().items():
+        value = getattr(msg, name)
+        path = f"{prefix}{name}"
+        if is_message(value):
+            yield from _leaves(value, f"{path}.")
+        elif isinstance(value, (list, tuple)) and value and is_message(value[0]):
+            for i, item in enumerate(value):
+                yield from _leaves(item, f"{path}[{i}].")
+        else:
+            yield path, typename, value
+
+
+def _flat_value(value: Any) -> Any:
+    """A field value as :func:`flatten` gives it."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)) and value and isinstance(value[0], str):
+        return tuple(value)
+    if isinstance(value, (bytes, bytearray)):
+        return np.frombuffer(bytes(value), dtype=np.uint8).astype(np.float64)
+    try:
+        return np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        return str(value)
+
+
 def flatten(msg: Any, prefix: str = "") -> dict[str, Any]:
     """A message as ``{dotted field path: value}``: numbers, booleans and numeric arrays as float64
     arrays (booleans as 0/1), strings as str or tuples of str. Arrays of messages are expanded with
     their index (``status[0].name``)."""
-    out: dict[str, Any] = {}
-    for name in type(msg).get_fields_and_field_types():
-        value = getattr(msg, name)
-        path = f"{prefix}{name}"
-        if is_message(value):
-            out.update(flatten(value, f"{path}."))
-        elif isinstance(value, (list, tuple)) and value and is_message(value[0]):
-            for i, item in enumerate(value):
-                out.update(flatten(item, f"{path}[{i}]."))
-        elif isinstance(value, str):
-            out[path] = value
-        elif isinstance(value, (list, tuple)) and value and isinstance(value[0], str):
-            out[path] = tuple(value)
-        elif isinstance(value, (bytes, bytearray)):
-            out[path] = np.frombuffer(bytes(value), dtype=np.uint8).astype(np.float64)
-        else:
-            try:
-                out[path] = np.asarray(value, dtype=np.float64).reshape(-1)
-            except (TypeError, ValueError):
-                out[path] = str(value)
-    return out
+    return {path: _flat_value(value) for path, _typename, value in _leaves(msg, prefix)}
 
 
 FLOAT_TYPES = ("double", "float", "float64", "float32")
@@ -82,17 +89,9 @@ def field_kinds(msg: Any, prefix: str = "") -> dict[str, str]:
     """The paths of :func:`flatten` -> ``"continuous"`` for floating-point fields (and arrays of
     them), ``"discrete"`` for everything else: booleans, integers, bytes and strings."""
     out: dict[str, str] = {}
-    for name, typename in type(msg).get_fields_and_field_types().items():
-        value = getattr(msg, name)
-        path = f"{prefix}{name}"
-        if is_message(value):
-            out.update(field_kinds(value, f"{path}."))
-        elif isinstance(value, (list, tuple)) and value and is_message(value[0]):
-            for i, item in enumerate(value):
-                out.update(field_kinds(item, f"{path}[{i}]."))
-        else:
-            base = typename.split("<")[-1].split("[")[0].rstrip(">").split("/")[-1]
-            out[path] = "continuous" if base in FLOAT_TYPES else "discrete"
+    for path, typename, _value in _leaves(msg, prefix):
+        base = typename.split("<")[-1].split("[")[0].rstrip(">").split("/")[-1]
+        out[path] = "continuous" if base in FLOAT_TYPES else "discrete"
     return out
 
 

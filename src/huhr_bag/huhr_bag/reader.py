@@ -23,8 +23,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from mcap.reader import make_reader
 
-from huhr_bag.msgtools import header_stamp_ns
+from huhr_bag.errors import BagError
+from huhr_bag.msgtools import header_stamp_ns, message_class
 from huhr_core.errors import HuhrError
 from huhr_core.graph import CONTROLLER_OUTPUTS, OPERATOR, SENSORS
 
@@ -36,10 +38,6 @@ OUTPUTS = CONTROLLER_OUTPUTS
 CLOCK = "/clock"
 WALL_TIME_NS = 10**17
 """A log time beyond this (about 3 years of sim time) is wall time: the recorder's sim clock read 0."""
-
-
-class BagError(HuhrError):
-    """A bag that is missing, unreadable or not a HUHR run. The message names the file."""
 
 
 @dataclass
@@ -175,8 +173,6 @@ def read_run(path: str | Path, namespace: str | None = None) -> RunBag:
 
 def _records(files: list[Path]):
     """(topic, type, log time, CDR) of every message, in file order; BagError on damage."""
-    from mcap.reader import make_reader
-
     for f in files:
         try:
             with open(f, "rb") as stream:
@@ -207,6 +203,7 @@ def _topic_list(records: list[tuple]) -> str:
 
 
 def _clock_ns(data: bytes, topic: str, bag: Path) -> int:
+    # rclpy and the message packages: local, so that the module imports without ROS (huhr bag, the CLI)
     from rclpy.serialization import deserialize_message
     from rosgraph_msgs.msg import Clock
 
@@ -219,9 +216,7 @@ def _clock_ns(data: bytes, topic: str, bag: Path) -> int:
 
 def decode(run: RunBag, topic: str, data: bytes):
     """The CDR bytes of a topic of the run as an rclpy message (the installed type)."""
-    from rclpy.serialization import deserialize_message
-
-    from huhr_bag.msgtools import message_class
+    from rclpy.serialization import deserialize_message  # local: the module imports without ROS
 
     try:
         return deserialize_message(data, message_class(run.types[topic]))

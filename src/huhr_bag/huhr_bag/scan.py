@@ -29,19 +29,17 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from mcap.exceptions import EndOfFile
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema, Statistics
+from mcap.stream_reader import StreamReader, breakup_chunk
 
+from huhr_bag.errors import BagError, NotABagError
 from huhr_bag.writer import METADATA
-from huhr_core.errors import HuhrError
+
+__all__ = ["BagError", "Diagnosis", "FileScan", "MessageSink", "NotABagError", "bag_files", "diagnose", "scan_file"]
 
 MAGIC = bytes((137, 77, 67, 65, 80, 48, 13, 10))
-
-
-class BagError(HuhrError):
-    """A bag tool cannot do what it was asked (the message names the path and the rule)."""
-
-
-class NotABagError(BagError):
-    """The path is not a bag (doctor exits 2)."""
 
 
 @dataclass
@@ -78,8 +76,6 @@ MessageSink = Callable[[Any, Any, Any], None]
 
 def _record_name(path: Path, pos: int, size: int) -> str:
     """'chunk at byte 123 (4567 bytes announced, 89 present)' for a record that does not fit."""
-    from mcap.opcode import Opcode
-
     with path.open("rb") as f:
         f.seek(pos)
         head = f.read(9)
@@ -95,10 +91,6 @@ def _record_name(path: Path, pos: int, size: int) -> str:
 
 def scan_file(path: Path, sink: MessageSink | None = None) -> FileScan:
     """Scan one MCAP file (module docstring). Raises NotABagError when it is not MCAP at all."""
-    from mcap.exceptions import EndOfFile
-    from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema, Statistics
-    from mcap.stream_reader import StreamReader, breakup_chunk
-
     scan = FileScan(Path(path), size=Path(path).stat().st_size)
     name = scan.path.name
     with scan.path.open("rb") as f:

@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from mcap.writer import CompressionType, Writer
 
 COMPRESSIONS = ("zstd", "lz4", "none")
 DEFAULT_CHUNK_SIZE = 1024 * 1024
@@ -200,8 +201,6 @@ class BagWriter:
 
     # -- files
     def _open(self) -> None:
-        from mcap.writer import CompressionType, Writer
-
         name = f"{self.out.resolve().name}_{len(self.files)}.mcap"
         info = FileInfo(name)
         self.files.append(info)

@@ -21,10 +21,15 @@ from pathlib import Path
 import pytest
 import yaml
 
-from huhr_bag.doctor import doctor, recover
+from huhr_bag.doctor import add_parser, doctor, recover
 from huhr_bag.scan import NotABagError, diagnose
 from huhr_bag.writer import BagWriter
-from huhr_bringup.cli import main
+from huhr_core.command import main_with
+
+
+def main(argv: list[str]) -> int:
+    """``huhr ARGV`` with huhr_bag's subcommands (huhr_core.command: one line and exit 2 on a mistake)."""
+    return main_with([add_parser], argv)
 
 FLOAT_TOPIC = "/bag_tools_test/value"
 HIP_TOPIC = "/bag_tools_test/hip_efforts"
@@ -57,11 +62,12 @@ class Bench:
     def __init__(self) -> None:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
-        from huhr_msgs.msg import HipEfforts, ThrusterCommand
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         from std_msgs.msg import Float64
+
+        from huhr_msgs.msg import HipEfforts, ThrusterCommand
 
         self.rclpy = rclpy
         self.ctx = rclpy.Context()
@@ -306,6 +312,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
+
 
 bag = Path(sys.argv[2])
 out = {"rosbags": [], "mcap": [], "schema": ""}

@@ -14,9 +14,10 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from huhr_msgs.msg import HipEfforts  # noqa: E402
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
+
+from huhr_msgs.msg import HipEfforts  # noqa: E402
 
 N_FLOAT = 200
 N_HIP = 50

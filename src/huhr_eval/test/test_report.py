@@ -12,11 +12,15 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from huhr_eval import inprocess
-from huhr_eval import kpis
-from huhr_bringup.cli import main
+from huhr_core.command import main_with
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
+from huhr_eval import inprocess, kpis, report
+
+
+def main(argv: list[str]) -> int:
+    """``huhr ARGV`` with this package's subcommands (huhr_core.command: one line and exit 2 on a mistake)."""
+    return main_with([report.add_parser], argv)
 
 SCENARIO = """\
 name: report_smoke

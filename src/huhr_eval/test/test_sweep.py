@@ -10,8 +10,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from huhr_bringup.cli import main
+from huhr_core.command import main_with
+from huhr_eval import sweep as sweep_command
 from huhr_eval.sweep import Cell, SweepError, cell_scenario, sweep
+
+
+def main(argv: list[str]) -> int:
+    """``huhr ARGV`` with this package's subcommands (huhr_core.command: one line and exit 2 on a mistake)."""
+    return main_with([sweep_command.add_parser], argv)
 
 
 def test_a_cell_sets_friction_pitch_and_current() -> None:
