@@ -135,9 +135,9 @@ def test_a_decision_flipped_within_noise_is_named_on_the_first_line(tmp_path: Pa
     flips there and nowhere else (every other step lies farther from vartheta), as a CPU's last
     bits could flip it: the replay's first line names the decision, the step and its margin,
     instead of a table of differences."""
-    from huhr_eval.edges import Edges
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
+    from huhr_eval.edges import Edges
 
     scenario = load_scenario(str(GOLDEN / "yaw_step" / "scenario.yaml"))
     c2 = [e for e in Edges(read_run(GOLDEN / "yaw_step"), load_params(), scenario.pitches).closest() if e.decision.startswith("c2")][0]

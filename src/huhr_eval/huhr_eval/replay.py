@@ -52,63 +52,58 @@ import argparse
 import json
 import math
 import os
-import random
 import shutil
 import sys
 import tempfile
-import time
 import uuid
-from dataclasses import dataclass, field
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
 import yaml
+from rclpy.duration import Duration
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
 
-from huhr_bag.reader import INPUTS, OPERATOR, OUTPUTS, RunBag, decode, read_run
-from huhr_eval.compare import EXACT, PORTABLE, Tolerance, TopicDiff, compare_topic, failures, first_difference, table
-from huhr_core.errors import HuhrError
-from huhr_core.graph import CONTROLLERS, controller_inputs, controller_outputs, topic_type
+from huhr_bag.msgtools import message_class
+from huhr_bag.reader import RunBag, decode, read_run
+from huhr_core.angles import wrap_heading
+from huhr_core.errors import HuhrError, ParameterError
+from huhr_core.graph import CONTROLLER_OUTPUTS, CONTROLLERS, OPERATOR, controller_inputs, controller_outputs, topic_type
+from huhr_core.params import flatten_ros_params, load_params, parameter_specs
+from huhr_core.scenario import load_scenario
+from huhr_core.silence import ends_silence
+from huhr_eval.compare import EXACT, PORTABLE, Tolerance, TopicDiff, failures, first_difference, table
+from huhr_eval.edges import Edges, explain
+from huhr_eval.replay_inprocess import InProcessReplay
+from huhr_eval.stepping import (
+    ReplayError,
+    ReplayResult,
+    compare_outputs,
+    compared_outputs,
+    decode_outputs,
+    due_outputs,
+    fed_inputs,
+    join_local_domain,
+    node_parameters,
+    operator_schedule,
+    step_through,
+)
+from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
+from huhr_ros.processes import START_TIMEOUT, DiagnosticsWatch, Graph, connected, start_controllers
 
 STEP_TIMEOUT_S = 10.0
 """Wall seconds to wait for the outputs of one step."""
-MAX_TIMEOUTS = 3
-"""Steps without their outputs before the replay gives up."""
 DROPOUT_WAIT_S = 0.5
 """Wall seconds a tick of a sensor dropout waits for the outputs the bag has at its stamp."""
 CONFIRM_TIMEOUT_S = 5.0
 """Wall seconds to wait for the cpg node to report an operator yaw on /diagnostics."""
-class ReplayError(HuhrError):
-    """A user mistake in the replay's options or files."""
-
-
-@dataclass
-class ReplayResult:
-    """What a replay found."""
-
-    diffs: list[TopicDiff]
-    steps: int
-    sim_s: float
-    wall_s: float
-    timeouts: list[int] = field(default_factory=list)
-    """Stamps of the steps whose outputs did not all come within the step timeout."""
-    problems: list[str] = field(default_factory=list)
-    """Nodes that died, operator commands that were not confirmed."""
-
-    def ok(self) -> bool:
-        return not self.problems and all(d.ok() for d in self.diffs)
-
-    @property
-    def speed(self) -> float:
-        """Sim seconds per wall second of the stepping loop."""
-        return self.sim_s / self.wall_s if self.wall_s > 0 else math.inf
 
 
 # --- configuration -----------------------------------------------------------------------------
 
 def scenario_file(run: RunBag, given: str | None) -> str:
     """``--scenario``, else scenario.yaml beside the bag; checked (ScenarioError names the file)."""
-    from huhr_core.scenario import load_scenario
-
     if given is None:
         found = run.file_near("scenario.yaml")
         if found is None:
@@ -121,9 +116,6 @@ def scenario_file(run: RunBag, given: str | None) -> str:
 def parse_overrides(items: list[str], params_file: str | None) -> tuple[dict[str, Any], Any]:
     """``KEY=VALUE`` strings -> {key: value}, checked with the parameter file's rules; returns the
     overrides and the resulting Params."""
-    from huhr_core.errors import ParameterError
-    from huhr_core.params import load_params, parameter_specs
-
     specs = parameter_specs()
     overrides: dict[str, Any] = {}
     for item in items:
@@ -153,8 +145,6 @@ def parse_overrides(items: list[str], params_file: str | None) -> tuple[dict[str
 
 def parameter_notes(run: RunBag, params: Any) -> list[str]:
     """The keys where the parameters used differ from the run's params.yaml copy (if it left one)."""
-    from huhr_core.params import flatten_ros_params, parameter_specs
-
     recorded = run.file_near("params.yaml")
     if recorded is None:
         return []
@@ -181,57 +171,145 @@ def _same(a: Any, b: Any) -> bool:
 
 # --- the replay ----------------------------------------------------------------------------------
 
-def _wrap(value: float) -> float:
-    """The cpg node's wrap into (-pi, pi] (a value already there passes unchanged)."""
-    from huhr_core.angles import wrap_to_pi
-
-    return float(value) if -math.pi < value <= math.pi else float(wrap_to_pi(value))
-
-
-def progress_line(stamp: int, steps: list[int], started: float, last_print: float) -> float:
-    """Print where the replay is, every 10 s of wall time; returns the time of the last line."""
-    now = time.monotonic()
-    if now - last_print <= 10.0:
-        return last_print
-    print(f"  replay: t = {stamp / 1e9:6.2f} / {steps[-1] / 1e9:g} s ({stamp / 1e9 / (now - started):.1f}x real time)", flush=True)
-    return now
-
-
-def finish_timing(result: ReplayResult, steps: list[int], started: float) -> None:
-    """The stepping loop's wall time, and the sim time it covered (the last step counts one period)."""
-    result.wall_s = time.monotonic() - started
-    period = steps[1] - steps[0] if len(steps) > 1 else 0
-    result.sim_s = (steps[-1] - steps[0] + period) / 1e9
-
-
-def due_outputs(run: RunBag, stamp: int, outputs: list[str]) -> list[str]:
-    """The outputs step ``stamp`` waits for, in both replay modes: those the bag has at its stamp
-    (all of them when it has none). A tick of a sensor dropout (no IMU at the stamp) waits only for
-    what the bag has: its outputs may come with a later tick, when a watchdog trips, and it is not
-    a timeout when they do not come now (the comparison finds anything missing)."""
-    recorded = [t for t in outputs if stamp in run.stepped[t]]
-    return recorded or (outputs if run.sensed(stamp) else [])
-
-
-def _operator_schedule(run: RunBag, steps: list[int]) -> dict[int, list[tuple[str, bytes]]]:
-    """Step index -> operator messages to send after its outputs: those logged at or after its
-    stamp and before the next step's (before step 0: after step 0)."""
-    import bisect
-
-    out: dict[int, list[tuple[str, bytes]]] = {}
-    for log_time, topic, data in run.operator:
-        i = max(bisect.bisect_right(steps, log_time) - 1, 0)
-        out.setdefault(i, []).append((topic, data))
-    return out
-
-
 def returning(run: RunBag, topic: str, period_ns: int, timeout_ns: int) -> set[int]:
     """The stamps of ``topic``'s samples that end a silence the nodes' watchdogs see
     (huhr_core.silence.ends_silence): the replay waits for their acknowledgement."""
-    from huhr_core.silence import ends_silence
-
     stamps = sorted(run.stepped.get(topic, {}))
     return {s for prev, s in zip([None, *stamps[:-1]], stamps) if ends_silence(prev, s, period_ns, timeout_ns)}
+
+
+class ProcessReplay:
+    """The four controller nodes as processes over DDS, fed the bag's inputs step by step by a
+    graph node of this process that collects their outputs: ``setup`` starts and connects them,
+    ``step`` runs one control step, ``collect`` compares their outputs with the bag."""
+
+    def __init__(self, run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any], logs: Path,
+                 step_timeout: float = STEP_TIMEOUT_S, tolerance: Tolerance = PORTABLE) -> None:
+        self.bag, self.logs, self.step_timeout, self.tolerance = run, logs, step_timeout, tolerance
+        self.params_file, self.scenario, self.overrides = params_file, scenario, overrides
+        self.ns = f"/huhr_replay_{uuid.uuid4().hex[:8]}"
+        self.steps = run.steps
+        self.inputs = fed_inputs(run)
+        self.outputs = compared_outputs(run)
+        self.operator = [t for t in OPERATOR if any(topic == t for _, topic, _ in run.operator)]
+        self.node_inputs = {n: tuple(t for t in topics if t in self.inputs or t in CONTROLLER_OUTPUTS)
+                            for n, topics in controller_inputs().items()}
+        # topic -> the subscriptions it needs before the first step (the collector's included)
+        consumers = {t: sum(t in topics for topics in self.node_inputs.values()) for t in (*self.inputs, *CONTROLLER_OUTPUTS)}
+        self.expected = {**{t: consumers[t] for t in self.inputs},
+                         **{t: consumers[t] + (t in self.outputs) for t in CONTROLLER_OUTPUTS}, **{t: 1 for t in self.operator}}
+        self.result = ReplayResult(diffs=[], steps=len(self.steps), sim_s=0.0, wall_s=0.0)
+        self.raw: dict[str, dict[int, bytes]] = {t: {} for t in CONTROLLER_OUTPUTS}
+        self.extra_copies: dict[str, int] = {}
+        self.schedule = operator_schedule(run, self.steps)
+        self.back: dict[str, set[int]] = {}
+        self.procs: dict[str, Any] = {}
+        self.cleanup = ExitStack()
+
+    def run(self, progress: bool = True) -> ReplayResult:
+        """Set up, step through the bag, stop the nodes, and compare."""
+        with self.cleanup:
+            self.setup()
+            step_through(self.steps, self.step, self.result, progress)
+            self.graph.spin_for(0.3)  # late or extra messages
+            for n in self.dead():
+                self.result.problems.append(f"{n}: died with status {self.procs[n].proc.returncode} during the replay "
+                                            f"(see {self.procs[n].log})")
+        return self.collect()
+
+    def setup(self) -> None:
+        """The graph node with the bag's publishers, ``/clock`` and the output collectors; the four
+        nodes started in the namespace and waited for until every connection is up."""
+        self.logs.mkdir(parents=True, exist_ok=True)
+        join_local_domain()
+        self.graph = Graph("huhr_replay", executor="events")  # it only feeds and collects (huhr_ros.processes)
+        self.cleanup.callback(self.graph.close)
+        self.pubs = {t: self.graph.publisher(message_class(self.bag.types[t]), f"{self.ns}/{t}") for t in (*self.inputs, *self.operator)}
+        self.clock_pub = self.graph.publisher(Clock, "/clock")
+        for t in CONTROLLER_OUTPUTS:
+            self.graph.collect(message_class(topic_type(t)), f"{self.ns}/{t}", fn=self._keeper(t), raw=True)
+        self.diags = {n: DiagnosticsWatch(self.graph, f"{self.ns}/{n}") for n in controller_inputs()}
+        self.cleanup.callback(self._stop_nodes)
+        params = node_parameters(self.params_file, self.scenario, self.overrides, self.inputs)
+        self.procs = start_controllers(self.logs, self.ns, params, dict(os.environ))
+        if not self.graph.spin_until(lambda: self.ready() or bool(self.dead()), START_TIMEOUT):
+            raise ReplayError(f"the controller nodes did not connect within {START_TIMEOUT:.0f} s (see {self.logs})")
+        if self.dead():
+            raise ReplayError("; ".join(f"{n}: exited with status {self.procs[n].proc.returncode} at start-up (see {self.procs[n].log})"
+                                        for n in self.dead()))
+        self.graph.spin_for(1.0)  # the nodes' side of the discovery
+        timeout_ns = round(load_params(self.params_file, overrides=self.overrides).safety.watchdog_timeout * 1e9)
+        period_ns = self.steps[1] - self.steps[0] if len(self.steps) > 1 else 0
+        self.back = {t: returning(self.bag, t, period_ns, timeout_ns) for t in self.inputs}
+
+    def step(self, i: int, stamp: int) -> bool:
+        """Control step ``i``: ``/clock`` = its stamp, the recorded sensors stamped so, the wait for
+        its outputs, then the operator's commands; False when the replay stops (a node died, too
+        many timeouts)."""
+        self.clock_pub.publish(self.bag.clock.get(stamp) or serialize_message(Clock(clock=time_from_ns(stamp))))
+        for t in self.inputs:
+            if stamp in self.bag.stepped[t]:
+                self.pubs[t].publish(self.bag.stepped[t][stamp])
+        for t in self.inputs:  # a sensor back from a dropout: in every node before the next tick
+            if stamp in self.back[t] and not self.pubs[t].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S)):
+                self.result.problems.append(f"{t} at t = {stamp / 1e9:.2f} s: not acknowledged by every node within "
+                                            f"{CONFIRM_TIMEOUT_S:g} s")
+        sensed, want = self.bag.sensed(stamp), due_outputs(self.bag, stamp, self.outputs)
+        # A dropout tick waits at most DROPOUT_WAIT_S, so that the ticks go out no faster than the nodes act.
+        done = self.graph.spin_until(lambda: all(stamp in self.raw[t] for t in want) or bool(self.dead()),
+                                     self.step_timeout if sensed else min(self.step_timeout, DROPOUT_WAIT_S))
+        if self.dead():
+            return False
+        if not done and sensed and self.result.timed_out(stamp, f" (see {self.logs})"):
+            return False
+        for topic, data in self.schedule.get(i, []):
+            self.send_operator(stamp, topic, data)
+        return True
+
+    def send_operator(self, stamp: int, topic: str, data: bytes) -> None:
+        """An operator command after step ``stamp``'s outputs, and the wait until the nodes have it."""
+        self.pubs[topic].publish(data)
+        if topic != "desired_yaw":  # no report to wait for: until every reader has it
+            self.pubs[topic].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S))
+            return
+        # desired_yaw: the cpg's report proves it took it; no wait for the DDS acknowledgement as well
+        # (Fast DDS acknowledges only on its next heartbeat, seconds later)
+        value = wrap_heading(float(decode(self.bag, topic, data).data))
+        if not self.graph.spin_until(lambda: _reported_yaw(self.diags["cpg"]) == value or bool(self.dead()), CONFIRM_TIMEOUT_S):
+            self.result.problems.append(f"the cpg node did not report desired_yaw {value!r} after t = {stamp / 1e9:.2f} s")
+
+    def collect(self) -> ReplayResult:
+        """The outputs received, decoded and compared with the bag's, field by field; a stamp
+        published twice is a problem."""
+        self.result.diffs = compare_outputs(self.bag, decode_outputs(self.raw), self.tolerance)
+        for t, n in self.extra_copies.items():
+            self.result.problems.append(f"{t}: {n} messages published twice for the same stamp")
+        return self.result
+
+    def dead(self) -> list[str]:
+        """The nodes whose process has exited."""
+        return [n for n, p in self.procs.items() if not p.running()]
+
+    def ready(self) -> bool:
+        """Every connection up: the replay's publishers and collectors matched (``/clock`` in every
+        node), each node's publishers with their subscribers, and each node's inputs with theirs."""
+        mine = all(self.pubs[t].get_subscription_count() >= self.expected[t] for t in self.pubs) and self.graph.matched()
+        mine = mine and self.clock_pub.get_subscription_count() >= len(CONTROLLERS)  # every node's clock, not only one
+        outs = all(self.diags[n].count(f"subscribers_{t}") >= self.expected[t]
+                   for n, topics in controller_outputs().items() for t in topics)
+        return mine and outs and connected(self.graph, self.diags, self.ns, self.expected, self.node_inputs)
+
+    def _keeper(self, topic: str) -> Any:
+        def keep(data: bytes) -> None:  # decoded after the run: in the loop only the stamp is needed
+            stamp = cdr_stamp_ns(data)
+            if stamp in self.raw[topic]:
+                self.extra_copies[topic] = self.extra_copies.get(topic, 0) + 1
+            self.raw[topic][stamp] = data
+        return keep
+
+    def _stop_nodes(self) -> None:
+        for p in self.procs.values():
+            p.stop()
 
 
 def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any], logs: Path,
@@ -240,138 +318,13 @@ def replay(run: RunBag, params_file: str, scenario: str, overrides: dict[str, An
     """Run the four nodes on the bag's inputs and compare their outputs with the bag's: as
     processes over DDS, or (``in_process``) in this process without DDS (huhr_eval.replay_inprocess)."""
     if in_process:
-        from huhr_eval.replay_inprocess import replay_in_process
-
-        result = ReplayResult(diffs=[], steps=len(run.steps), sim_s=0.0, wall_s=0.0)
-        received = replay_in_process(run, params_file, scenario, overrides, result, MAX_TIMEOUTS, progress)
-        result.diffs = _diffs(run, received, tolerance)
-        return result
-    from rclpy.duration import Duration
-    from rclpy.serialization import deserialize_message, serialize_message
-    from rosgraph_msgs.msg import Clock
-
-    from huhr_bag.msgtools import message_class
-    from huhr_core.params import load_params
-    from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
-    from huhr_ros.processes import START_TIMEOUT, DiagnosticsWatch, Graph, connected, start_controllers
-
-    logs.mkdir(parents=True, exist_ok=True)
-    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    ns = f"/huhr_replay_{uuid.uuid4().hex[:8]}"
-    steps = run.steps
-    inputs = [t for t in INPUTS if run.stepped.get(t)]
-    outputs = [t for t in OUTPUTS if t in run.stepped]
-    operator = [t for t in OPERATOR if any(topic == t for _, topic, _ in run.operator)]
-    node_inputs = {n: tuple(t for t in topics if t in inputs or t in OUTPUTS) for n, topics in controller_inputs().items()}
-    consumers = {t: sum(t in topics for topics in node_inputs.values()) for t in (*inputs, *OUTPUTS)}
-    expected = {**{t: consumers[t] for t in inputs}, **{t: consumers[t] + (t in outputs) for t in OUTPUTS}, **{t: 1 for t in operator}}
-
-    graph = Graph("huhr_replay", executor="events")  # it only feeds and collects (huhr_ros.processes)
-    raw: dict[str, dict[int | None, bytes]] = {t: {} for t in OUTPUTS}
-    extra_copies: dict[str, int] = {}
-
-    def keep(topic: str):
-        def on(data: bytes) -> None:  # decoded after the run: in the loop only the stamp is needed
-            stamp = cdr_stamp_ns(data)
-            if stamp in raw[topic]:
-                extra_copies[topic] = extra_copies.get(topic, 0) + 1
-            raw[topic][stamp] = data
-        return on
-
-    pubs = {t: graph.publisher(message_class(run.types[t]), f"{ns}/{t}") for t in (*inputs, *operator)}
-    clock_pub = graph.publisher(Clock, "/clock")
-    for t in OUTPUTS:
-        graph.collect(message_class(topic_type(t)), f"{ns}/{t}", fn=keep(t), raw=True)
-    diags = {n: DiagnosticsWatch(graph, f"{ns}/{n}") for n in controller_inputs()}
-    node_params: dict[str, Any] = {"params_file": params_file, "scenario": scenario, **overrides}
-    if "wall_distance" not in inputs:
-        node_params["use_range"] = False
-    procs: dict[str, Any] = {}
-    result = ReplayResult(diffs=[], steps=len(steps), sim_s=0.0, wall_s=0.0)
-    try:
-        procs = start_controllers(logs, ns, node_params, dict(os.environ))
-
-        def dead() -> list[str]:
-            return [n for n, p in procs.items() if not p.running()]
-
-        def ready() -> bool:
-            mine = all(pubs[t].get_subscription_count() >= expected[t] for t in pubs) and graph.matched()
-            mine = mine and clock_pub.get_subscription_count() >= len(CONTROLLERS)  # every node's clock, not only one
-            outs = all(diags[n].count(f"subscribers_{t}") >= expected[t] for n, topics in controller_outputs().items() for t in topics)
-            return mine and outs and connected(graph, diags, ns, expected, node_inputs)
-
-        if not graph.spin_until(lambda: ready() or bool(dead()), START_TIMEOUT):
-            raise ReplayError(f"the controller nodes did not connect within {START_TIMEOUT:.0f} s (see {logs})")
-        if dead():
-            raise ReplayError("; ".join(f"{n}: exited with status {procs[n].proc.returncode} at start-up (see {procs[n].log})"
-                                     for n in dead()))
-        graph.spin_for(1.0)  # the nodes' side of the discovery
-        schedule = _operator_schedule(run, steps)
-        timeout_ns = round(load_params(params_file, overrides=overrides).safety.watchdog_timeout * 1e9)
-        period_ns = steps[1] - steps[0] if len(steps) > 1 else 0
-        back = {t: returning(run, t, period_ns, timeout_ns) for t in inputs}
-        started = last_print = time.monotonic()
-        for i, stamp in enumerate(steps):
-            clock_pub.publish(run.clock.get(stamp) or serialize_message(Clock(clock=time_from_ns(stamp))))
-            for t in inputs:
-                if stamp in run.stepped[t]:
-                    pubs[t].publish(run.stepped[t][stamp])
-            for t in inputs:  # a sensor back from a dropout: in every node before the next tick
-                if stamp in back[t] and not pubs[t].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S)):
-                    result.problems.append(f"{t} at t = {stamp / 1e9:.2f} s: not acknowledged by every node within "
-                                           f"{CONFIRM_TIMEOUT_S:g} s")
-            sensed, want = run.sensed(stamp), due_outputs(run, stamp, outputs)
-            # A dropout tick waits at most DROPOUT_WAIT_S, so that the ticks go out no faster than the nodes act.
-            done = graph.spin_until(lambda w=want, s=stamp: all(s in raw[t] for t in w) or bool(dead()),
-                                    step_timeout if sensed else min(step_timeout, DROPOUT_WAIT_S))
-            if dead():
-                break
-            if not done and sensed:
-                result.timeouts.append(stamp)
-                if len(result.timeouts) >= MAX_TIMEOUTS:
-                    result.problems.append(f"the nodes gave no outputs for {MAX_TIMEOUTS} steps (last at t = {stamp / 1e9:.2f} s); "
-                                           f"stopped (see {logs})")
-                    break
-            for topic, data in schedule.get(i, []):
-                pubs[topic].publish(data)
-                value = _wrap(float(decode(run, topic, data).data)) if topic == "desired_yaw" else None
-                if value is None:  # no report to wait for: until every reader has it
-                    pubs[topic].wait_for_all_acked(Duration(seconds=CONFIRM_TIMEOUT_S))
-                # desired_yaw: the cpg's report proves it took it; waiting for the DDS acknowledgement as
-                # well took 3 s here (Fast DDS acknowledges on its next heartbeat)
-                if value is not None and not graph.spin_until(
-                        lambda v=value: _reported_yaw(diags["cpg"]) == v or bool(dead()), CONFIRM_TIMEOUT_S):
-                    result.problems.append(f"the cpg node did not report desired_yaw {value!r} after t = {stamp / 1e9:.2f} s")
-            last_print = progress_line(stamp, steps, started, last_print) if progress else last_print
-        finish_timing(result, steps, started)
-        graph.spin_for(0.3)  # late or extra messages
-        for n in dead():
-            result.problems.append(f"{n}: died with status {procs[n].proc.returncode} during the replay (see {procs[n].log})")
-    finally:
-        for p in procs.values():
-            p.stop()
-        graph.close()
-    received = {t: {s: deserialize_message(data, message_class(topic_type(t))) for s, data in raw[t].items()}
-                for t in OUTPUTS}
-    result.diffs = _diffs(run, received, tolerance)
-    for t, n in extra_copies.items():
-        result.problems.append(f"{t}: {n} messages published twice for the same stamp")
-    return result
-
-
-def _diffs(run: RunBag, received: dict[str, dict[int, Any]], tolerance: Tolerance) -> list[TopicDiff]:
-    """Field-by-field differences of each output topic the bag has, against what the nodes published."""
-    return [compare_topic(t, {s: decode(run, t, data) for s, data in run.stepped[t].items()}, received[t], tolerance)
-            for t in OUTPUTS if t in run.stepped]
+        return InProcessReplay(run, params_file, scenario, overrides, tolerance).run(progress)
+    return ProcessReplay(run, params_file, scenario, overrides, logs, step_timeout, tolerance).run(progress)
 
 
 def first_line(run: RunBag, diffs: list[TopicDiff], params: Any, scenario: str, use_range: bool) -> str | None:
     """What to say first about a replay that differs: the earliest difference, and when it is a
     discrete field, the decision behind it with its margin (huhr_eval.edges)."""
-    from huhr_eval.edges import Edges, explain
-    from huhr_core.scenario import load_scenario
-
     first = first_difference(diffs)
     if first is None:
         return None
@@ -416,7 +369,7 @@ def run_replay(bag: str, tolerance: Tolerance = PORTABLE, out: str | None = None
     notes = parameter_notes(run, used)
     if not run.steps:
         raise ReplayError(f"{run.path}: no steps to replay")
-    missing = [t for t in OUTPUTS if t not in run.stepped]
+    missing = [t for t in CONTROLLER_OUTPUTS if t not in run.stepped]
     out_dir = Path(out) if out else Path(tempfile.mkdtemp(prefix="huhr_replay_"))
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -22,17 +22,40 @@ from __future__ import annotations
 
 import importlib
 import inspect
-import os
 import random
 import time
 import traceback
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from typing import Any
 
-from huhr_bag.reader import INPUTS, OUTPUTS, RunBag
-from huhr_core.graph import CONTROLLERS, topic_type
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+
+from huhr_bag.msgtools import message_class
+from huhr_bag.reader import RunBag
+from huhr_core.graph import CONTROLLER_OUTPUTS, CONTROLLERS
+from huhr_eval.compare import PORTABLE, Tolerance
+from huhr_eval.stepping import (
+    ReplayError,
+    ReplayResult,
+    compare_outputs,
+    compared_outputs,
+    decode_outputs,
+    due_outputs,
+    fed_inputs,
+    join_local_domain,
+    node_parameters,
+    operator_schedule,
+    step_through,
+)
+from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
+from huhr_ros.node import ControllerNode
+from huhr_ros.processes import controller_params
 
 
 class _Router:
@@ -52,8 +75,6 @@ class _Router:
 
     def pump(self) -> None:
         """Run every callback the queue leads to; a node that raises stops the replay (``failure``)."""
-        from rclpy.serialization import deserialize_message
-
         while self.queue and self.failure is None:
             topic, data = self.queue.popleft()
             tap = self.taps.get(topic)
@@ -74,9 +95,6 @@ class _Router:
 @contextmanager
 def _published_to(router: _Router) -> Iterator[None]:
     """Route every rclpy ``Publisher.publish`` in this process to ``router`` while the block runs."""
-    from rclpy.publisher import Publisher
-    from rclpy.serialization import serialize_message
-
     original = Publisher.publish
 
     def publish(self: Any, msg: Any) -> None:
@@ -92,8 +110,6 @@ def _published_to(router: _Router) -> Iterator[None]:
 def _wait_for_publishers(nodes: Mapping[str, Any], topics: set[str], timeout_s: float = 10.0) -> None:
     """Until each node's subscription on each of ``topics`` counts a publisher (the graph of this
     process; no discovery across processes is involved)."""
-    from huhr_eval.replay import ReplayError
-
     subs = [(name, s) for name, node in nodes.items() for s in node.subscriptions if s.topic_name in topics]
     deadline = time.monotonic() + timeout_s
     while not all(s.get_publisher_count() > 0 for _, s in subs):
@@ -105,8 +121,6 @@ def _wait_for_publishers(nodes: Mapping[str, Any], topics: set[str], timeout_s: 
 
 def _node_class(module: str) -> type:
     """The ControllerNode subclass a node module defines."""
-    from huhr_ros.node import ControllerNode
-
     mod = importlib.import_module(module)
     found = [c for _, c in inspect.getmembers(mod, inspect.isclass) if issubclass(c, ControllerNode) and c.__module__ == module]
     if len(found) != 1:
@@ -118,8 +132,6 @@ def start_nodes(nodes: dict[str, Any], context: Any, namespace: str, node_params
     """Build and start the four controller nodes (huhr_core.graph.CONTROLLERS) in ``context``, as their
     processes do, with ``node_params`` as parameter overrides; each goes into ``nodes`` as it is
     built, so that the caller can destroy those built before one that fails."""
-    from rclpy.parameter import Parameter
-
     overrides = [Parameter(k, value=v) for k, v in node_params.items()]
     for spec in CONTROLLERS:
         node = _node_class(spec.module)(namespace=namespace, context=context, parameter_overrides=overrides,
@@ -128,85 +140,89 @@ def start_nodes(nodes: dict[str, Any], context: Any, namespace: str, node_params
         node.start()
 
 
-def replay_in_process(run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any], result: Any,
-                      max_timeouts: int, progress: bool = True) -> dict[str, dict[int, Any]]:
-    """Step the four nodes through the bag's inputs in this process; fills ``result`` (steps,
-    timing, timeouts, problems) and returns the outputs received, topic -> stamp -> message."""
-    import rclpy
-    from rclpy.serialization import deserialize_message, serialize_message
-    from rosgraph_msgs.msg import Clock
 
-    from huhr_bag.msgtools import message_class
-    from huhr_eval.replay import _operator_schedule, due_outputs, finish_timing, progress_line
-    from huhr_ros.processes import controller_params
-    from huhr_ros.msgs import cdr_stamp_ns, time_from_ns
+class InProcessReplay:
+    """The four controller nodes stepped through a bag's inputs in this process: ``setup`` builds
+    them and the router, ``step`` runs one control step, ``collect`` compares their outputs with the bag."""
 
-    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))  # the nodes still join a DDS graph
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    ns = f"/huhr_replay_{random.getrandbits(32):08x}"
-    steps = run.steps
-    inputs = [t for t in INPUTS if run.stepped.get(t)]
-    outputs = [t for t in OUTPUTS if t in run.stepped]
-    node_params: dict[str, Any] = controller_params({"params_file": params_file, "scenario": scenario, **overrides})
-    if "wall_distance" not in inputs:
-        node_params["use_range"] = False
-    received: dict[str, dict[int, Any]] = {t: {} for t in OUTPUTS}
-    context = rclpy.Context()
-    rclpy.init(args=[], context=context)
-    nodes: dict[str, Any] = {}
-    feeder: Any = None
-    try:
-        start_nodes(nodes, context, ns, node_params)
+    def __init__(self, run: RunBag, params_file: str, scenario: str, overrides: dict[str, Any],
+                 tolerance: Tolerance = PORTABLE) -> None:
+        self.bag = run
+        self.params_file, self.scenario, self.overrides, self.tolerance = params_file, scenario, overrides, tolerance
+        self.steps = run.steps
+        self.inputs = fed_inputs(run)
+        self.outputs = compared_outputs(run)
+        self.result = ReplayResult(diffs=[], steps=len(self.steps), sim_s=0.0, wall_s=0.0)
+        self.raw: dict[str, dict[int, bytes]] = {t: {} for t in CONTROLLER_OUTPUTS}
+        self.schedule = operator_schedule(run, self.steps)
+        self.ns = ""
+        self.nodes: dict[str, Any] = {}
+        self.feeder: Any = None
+        self.router = _Router({})
+        self.cleanup = ExitStack()
+
+    def run(self, progress: bool = True) -> ReplayResult:
+        """Set up, step through the bag, tear down, and compare."""
+        with self.cleanup:
+            self.setup()
+            with _published_to(self.router):
+                step_through(self.steps, self.step, self.result, progress)
+        return self.collect()
+
+    def setup(self) -> None:
+        """The four nodes in a context of their own, started as their processes start them; a feeder
+        node with the bag's publishers; the router to their subscriptions, tapped for the outputs."""
+        join_local_domain()  # the nodes still join a DDS graph
+        self.ns = f"/huhr_replay_{random.getrandbits(32):08x}"
+        params = controller_params(node_parameters(self.params_file, self.scenario, self.overrides, self.inputs))
+        context = rclpy.Context()
+        rclpy.init(args=[], context=context)
+        self.cleanup.callback(rclpy.try_shutdown, context=context)
+        self.cleanup.callback(self._destroy_nodes)
+        start_nodes(self.nodes, context, self.ns, params)
         # The bag's input topics get publishers here, as in the process replay: a node may look at the
         # graph (the mode switcher takes wall_distance only while it has a publisher).
-        feeder = rclpy.create_node("huhr_replay_feeder", namespace=ns, context=context)
-        for t in (*inputs, *(topic for _, topic, _ in run.operator)):
-            feeder.create_publisher(message_class(run.types[t]), f"{ns}/{t}", 10)
-        _wait_for_publishers(nodes, {f"{ns}/{t}" for t in inputs})
-        router = _Router(nodes)
+        self.feeder = rclpy.create_node("huhr_replay_feeder", namespace=self.ns, context=context)
+        for t in (*self.inputs, *(topic for _, topic, _ in self.bag.operator)):
+            self.feeder.create_publisher(message_class(self.bag.types[t]), f"{self.ns}/{t}", 10)
+        _wait_for_publishers(self.nodes, {f"{self.ns}/{t}" for t in self.inputs})
+        self.router = _Router(self.nodes)
+        for t in CONTROLLER_OUTPUTS:
+            self.router.taps[f"{self.ns}/{t}"] = self._keeper(t)
 
-        raw: dict[str, dict[int, bytes]] = {t: {} for t in OUTPUTS}
+    def step(self, i: int, stamp: int) -> bool:
+        """Control step ``i``: ``/clock``, the recorded sensors, every callback they lead to, then the
+        operator's commands; False when the replay stops (a node raised, too many timeouts)."""
+        router = self.router
+        router.deliver("/clock", self.bag.clock.get(stamp) or serialize_message(Clock(clock=time_from_ns(stamp))))
+        for t in self.inputs:
+            if stamp in self.bag.stepped[t]:
+                router.deliver(f"{self.ns}/{t}", self.bag.stepped[t][stamp])
+        router.pump()
+        if router.failure is not None:
+            self.result.problems.append(router.failure)
+            return False
+        if self.bag.sensed(stamp) and not all(stamp in self.raw[t] for t in due_outputs(self.bag, stamp, self.outputs)):
+            if self.result.timed_out(stamp):
+                return False
+        for topic, data in self.schedule.get(i, []):
+            router.deliver(f"{self.ns}/{topic}", data)
+            router.pump()
+        return True
 
-        def keep(topic: str) -> Callable[[bytes], None]:
-            def on(data: bytes) -> None:  # decoded after the loop: only the stamp is needed now
-                stamp = cdr_stamp_ns(data)
-                if stamp in raw[topic]:
-                    result.problems.append(f"{topic}: two messages for the stamp {stamp / 1e9:.9g} s")
-                raw[topic][stamp] = data
-            return on
+    def collect(self) -> ReplayResult:
+        """The outputs received, decoded and compared with the bag's, field by field."""
+        self.result.diffs = compare_outputs(self.bag, decode_outputs(self.raw), self.tolerance)
+        return self.result
 
-        for t in OUTPUTS:
-            router.taps[f"{ns}/{t}"] = keep(t)
-        operator_of = _operator_schedule(run, steps)
-        with _published_to(router):
-            started = last_print = time.monotonic()
-            for i, stamp in enumerate(steps):
-                router.deliver("/clock", run.clock.get(stamp) or serialize_message(Clock(clock=time_from_ns(stamp))))
-                for t in inputs:
-                    if stamp in run.stepped[t]:
-                        router.deliver(f"{ns}/{t}", run.stepped[t][stamp])
-                router.pump()
-                if router.failure is not None:
-                    result.problems.append(router.failure)
-                    break
-                if run.sensed(stamp) and not all(stamp in raw[t] for t in due_outputs(run, stamp, outputs)):
-                    result.timeouts.append(stamp)
-                    if len(result.timeouts) >= max_timeouts:
-                        result.problems.append(f"the nodes gave no outputs for {max_timeouts} steps (last at t = {stamp / 1e9:.2f} s); "
-                                               "stopped")
-                        break
-                for topic, data in operator_of.get(i, []):
-                    router.deliver(f"{ns}/{topic}", data)
-                    router.pump()
-                last_print = progress_line(stamp, steps, started, last_print) if progress else last_print
-            finish_timing(result, steps, started)
-        for t in OUTPUTS:
-            msg_type = message_class(topic_type(t))
-            received[t] = {stamp: deserialize_message(data, msg_type) for stamp, data in raw[t].items()}
-    finally:
-        for node in (*nodes.values(), *([feeder] if feeder is not None else [])):
+    def _keeper(self, topic: str) -> Callable[[bytes], None]:
+        def keep(data: bytes) -> None:  # decoded after the loop: only the stamp is needed now
+            stamp = cdr_stamp_ns(data)
+            if stamp in self.raw[topic]:
+                self.result.problems.append(f"{topic}: two messages for the stamp {stamp / 1e9:.9g} s")
+            self.raw[topic][stamp] = data
+        return keep
+
+    def _destroy_nodes(self) -> None:
+        for node in (*self.nodes.values(), *([self.feeder] if self.feeder is not None else [])):
             node.destroy_node()
-        rclpy.try_shutdown(context=context)
-    return received
-
-
