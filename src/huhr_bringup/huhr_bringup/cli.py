@@ -29,8 +29,14 @@ import time
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
-from huhr_core.errors import HuhrError
+import numpy as np
+
+from huhr_core.command import dispatch
 from huhr_core.params import load_params, parameter_specs
+from huhr_core.scenario import load_scenario
+from huhr_eval import kpis
+from huhr_eval.report import write_report
+from huhr_sim_bridge.plant import load_plant
 
 
 def _cmd_params(args: argparse.Namespace) -> int:
@@ -48,8 +54,6 @@ def _cmd_params(args: argparse.Namespace) -> int:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from huhr_core.scenario import load_scenario
-
     s = load_scenario(args.scenario)
     print(f"{s.source}: OK  ({s.name}, {s.duration:g} s, psi_0 = {s.start_yaw:g}, psi_d = {s.desired_yaw:g} rad)")
     for k, plane in enumerate(s.planes):
@@ -61,13 +65,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_sim(args: argparse.Namespace) -> int:
-    import numpy as np
-
-    from huhr_eval import figures
-    from huhr_eval import inprocess
-    from huhr_eval import kpis
-    from huhr_core.scenario import load_scenario
-    from huhr_sim_bridge.plant import load_plant
+    from huhr_eval import inprocess  # MuJoCo: about 1 s to import, which `huhr --help` and `huhr params` do not need
 
     params = load_params(args.params)
     scenario = load_scenario(args.scenario)
@@ -78,23 +76,16 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     trace = inprocess.run(params, scenario, duration=args.duration, seed=args.seed, use_range=not args.no_range, plant=plant)
     wall = time.perf_counter() - start
-    table = kpis.compute(trace, params, scenario)
-    table["plant"] = plant.name
-    table["wall_time_s"] = wall
-    table["real_time_factor"] = (trace.t[-1] + params.control.period) / wall
     np.savez_compressed(out / "trace.npz", **{k: getattr(trace, k) for k in trace.__dataclass_fields__})
-    kpis.write_tables(out, table)
-    paths = figures.write_figures(trace, out, scenario.starts)
+    table, paths = kpis.evaluate(trace, params, scenario, out, plant=plant.name, wall_s=wall,
+                                 sim_s=trace.t[-1] + params.control.period)
     _print_table(table)
     print(f"  wrote {out / 'trace.npz'}, {out / 'kpis.json'} and {len(paths)} figures")
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from huhr_eval.report import write_report
-    from huhr_bringup.run import run_stack
-    from huhr_core.scenario import load_scenario
-    from huhr_sim_bridge.plant import load_plant
+    from huhr_bringup.run import run_stack  # rclpy and the stack's message types: not for the other commands
 
     params = load_params(args.params)
     scenario = load_scenario(args.scenario)
@@ -172,19 +163,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return int(args.func(args))
-    except HuhrError as exc:
-        print(f"huhr: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return 130
-    except BrokenPipeError:  # `huhr bag info BAG | head`: the reader left; not an error of ours
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
-        return 0
+    """``huhr ARGV``: one line and exit 2 on a user mistake (huhr_core.command.dispatch)."""
+    return dispatch(build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":

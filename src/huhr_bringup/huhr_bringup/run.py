@@ -26,21 +26,26 @@ ROS 2 launch is not on PyPI, so this is a small supervisor (huhr_ros.processes).
 
 For evaluation it listens to ground truth, gait_mode, cpg_state, joint_states, leg contacts and
 thrust, checks each message as the node that consumes the topic does (``_Decoded``: a bad one is
-counted and skipped, the first valid one of a step kept), joins them by stamp, and writes
-``OUT/kpis.json`` (huhr_eval.kpis; identical for two runs of one scenario), ``OUT/timing.json``
-(wall time, real-time factor), ``OUT/rejections.json`` (what it skipped, and what the nodes and
-the bridge rejected) and the figures.
+counted and skipped, the first valid one of a step kept), joins them by stamp (``OUT/run.npz``), and
+writes ``OUT/kpis.json`` (huhr_eval.kpis.evaluate, as ``huhr sim`` does; identical for two runs of one
+scenario), ``OUT/timing.json`` (wall time, real-time factor), ``OUT/rejections.json`` (what it
+skipped, and what the nodes and the bridge rejected) and the figures.
 ``OUT/scenario.yaml`` and ``OUT/params.yaml`` are copies of the files the run used (``huhr replay``
 reads the scenario from there).
+
+``_Stack`` is one run: ``start`` (1-3), ``loop`` (4-5, with ``_Supervisor``), ``stop`` (6) and
+``evaluate`` (the files above).
 """
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import random
 import re
 import shutil
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, MutableMapping
@@ -49,13 +54,28 @@ from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Int64
+from std_srvs.srv import Trigger
 from tqdm import tqdm
 
+from huhr_bringup.restarts import Event, RestartPolicy
+from huhr_core import resume
+from huhr_core.attitude import body_attitude
 from huhr_core.errors import HuhrError
 from huhr_core.graph import BRIDGE, RECORDER_MODULE, TOPIC_TYPES, consumers, controller, controller_inputs
 from huhr_core.params import Params
 from huhr_core.scenario import KILLABLE, Scenario
-from huhr_ros.processes import START_TIMEOUT, NodeProcess, connected, controller_params, start_controllers
+from huhr_eval import kpis
+from huhr_msgs.msg import CpgState, GaitMode, HipTargets, LegContacts, ThrusterCommand
+from huhr_ros import msgs
+from huhr_ros.processes import START_TIMEOUT, DiagnosticsWatch, Graph, NodeProcess, connected, controller_params, start_controllers
+from huhr_sim_bridge import convert
 from huhr_sim_bridge.plant import NOMINAL, Plant
 
 CONSUMERS = {t: consumers(t) for t in TOPIC_TYPES if consumers(t)}
@@ -115,13 +135,9 @@ class _Decoded(MutableMapping):
 
     def __init__(self, msg_type: type, fn: Callable[[Any, Any], Any],
                  check: Callable[[Any], tuple[Any, str]] | None = None, counted: bool = True) -> None:
-        from rclpy.serialization import deserialize_message
-
-        from huhr_ros.msgs import cdr_stamp_ns
-
         self._type, self._fn = msg_type, fn
         self._check = check or (lambda m: (m, ""))
-        self._deserialize, self._stamp = deserialize_message, cdr_stamp_ns
+        self._deserialize, self._stamp = deserialize_message, msgs.cdr_stamp_ns
         self._items: dict[int, Any] = {}
         self._late: list[bytes] = []  # messages for stamps already decoded: checked only for the counts
         self.counted = counted
@@ -230,13 +246,6 @@ def _collectors(graph: Any, ns: str, params: Params, scenario: Scenario) -> dict
     """What the supervisor keeps of each topic it listens to (WATCHED), by stamp (``_Decoded``),
     each checked as the node that consumes it checks it (the evaluation-only topics, which no node
     consumes, for finite values)."""
-    from huhr_msgs.msg import CpgState, GaitMode, HipTargets, LegContacts, ThrusterCommand
-    from nav_msgs.msg import Odometry
-    from sensor_msgs.msg import JointState
-
-    from huhr_ros import msgs
-    from huhr_sim_bridge import convert
-
     data: dict[str, Any] = {}
 
     def keep(name: str, msg_type: type, check: Callable[[Any], tuple[Any, str]], fn: Callable[[Any, Any], Any],
@@ -315,8 +324,6 @@ def write_rejections(out: Path, data: Mapping[str, Any], diags: Mapping[str, Any
     """``OUT/rejections.json``: the messages the supervisor skipped per tapped topic (``_Decoded``),
     the rejections and join counts each node and the bridge last reported on /diagnostics; one
     warning line per topic with skipped messages, and one for lockstep timeouts. Returns the document."""
-    import json
-
     def numbers(values: Mapping[str, str], keys: Any) -> dict[str, int]:
         picked = {k: v for k, v in values.items() if k.startswith("rejected_") or k in keys}
         return {k: int(v) for k, v in picked.items() if v.lstrip("-").isdigit()}
@@ -363,119 +370,166 @@ def _arrays(data: Mapping[str, Any], scenario: Scenario) -> SimpleNamespace:
     )
 
 
+class _Stack:
+    """One ``huhr run``: ``start`` brings the stack up, ``loop`` runs the scenario to its end, ``stop``
+    ends every process, ``evaluate`` writes what the run's record gives. Making one prepares ``out``,
+    the environment of the processes and the supervisor's graph, with its taps (``_collectors``) and
+    diagnostics watches."""
+
+    def __init__(self, params: Params, scenario: Scenario, out: Path, namespace: str, plant: Plant | None) -> None:
+        self.params, self.scenario, self.out, self.namespace, self.plant = params, scenario, out, namespace, plant
+        out.mkdir(parents=True, exist_ok=True)
+        for source, name in ((scenario.source, "scenario.yaml"), (params.source, "params.yaml")):  # what `huhr replay` reads
+            if Path(source).is_file():
+                shutil.copyfile(source, out / name)
+        self.logs = out / "logs"
+        self.logs.mkdir(exist_ok=True)
+        os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        self.env = dict(os.environ)
+        self.common = {"params_file": params.source, "scenario": scenario.source}
+        self.graph = Graph("huhr_run", executor="events")  # it only collects: a fraction of the CPU (huhr_ros.processes)
+        self.data = _collectors(self.graph, namespace, params, scenario)
+        self.diags = {name: DiagnosticsWatch(self.graph, f"{namespace}/{name}") for name in controller_inputs()}
+        self.recorder_diag = DiagnosticsWatch(self.graph, f"{namespace}/recorder")
+        self.bridge_diag = DiagnosticsWatch(self.graph, f"{namespace}/sim_bridge")
+        self.yaw_pub = self.graph.publisher(Float64, f"{namespace}/desired_yaw")
+        self.procs: dict[str, Any] = {}
+        self.supervisor: _Supervisor | None = None
+        self.recording = False
+        self.commands: list[tuple[float, float]] = []
+        """The operator yaw commands (time, yaw) not sent yet."""
+        self.codes: dict[str, int | None] = {}
+        """The exit status of each process, once stopped."""
+        self.wall = 0.0
+        """Wall seconds from the reset to the bridge's exit."""
+
+    def start(self, record: bool) -> None:
+        """The bridge, the controllers and (with ``record``, when installed) the recorder; once they are
+        connected, the supervisor and the bridge's reset."""
+        self.procs["sim_bridge"] = NodeProcess(BRIDGE.module, self.logs / "sim_bridge.log", self.namespace, {
+            **self.common, "mode": "lockstep", "duration": float(self.scenario.duration), "seed": self.scenario.seed,
+            "plant": self.plant.source if self.plant is not None and not self.plant.nominal else "nominal",
+            "current": [float(c) for c in self.scenario.current], "wait_for_controller": 0.0,
+            "lockstep_timeout": STARTUP_LOCKSTEP_TIMEOUT}, self.env)
+        self.reset, self.pause, self.resume = (self.graph.node.create_client(Trigger, f"{self.namespace}/{service}")
+                                               for service in ("reset", "pause", "resume"))
+        if not self.graph.spin_until(lambda: self.reset.service_is_ready() or not self.procs["sim_bridge"].running(), START_TIMEOUT):
+            raise RunError("sim_bridge: did not come up (see logs/sim_bridge.log)")
+        self.procs.update(start_controllers(self.logs, self.namespace, self.common, self.env))
+        self.recording = record and importlib.util.find_spec(RECORDER_MODULE) is not None
+        if self.recording:
+            self.procs["recorder"] = _start_recorder(self.out, self.logs, self.namespace, self.env)
+        self._connect()
+        self.supervisor = _Supervisor(self.graph, self.procs, self.data, self.diags, self.recorder_diag, self.out, self.logs,
+                                      self.namespace, self.common, self.env, self.scenario)
+        self._reset()
+
+    def _connect(self) -> None:
+        """Wait until every node has its inputs and the graph shows every expected subscription."""
+        expected = expected_subscriptions(set(CONSUMERS) | set(WATCHED), self.recording)
+
+        def ready() -> bool:
+            return connected(self.graph, self.diags, self.namespace, expected)
+
+        if not self.graph.spin_until(lambda: ready() or _dead(self.procs), START_TIMEOUT):
+            raise RunError("the stack did not connect within %.0f s (see logs/)" % START_TIMEOUT)
+        _raise_if_dead(self.procs)
+        self.graph.spin_for(1.0)
+
+    def _reset(self) -> None:
+        """Reset the bridge, so that step 0 goes out again, to every node, and run at the normal lockstep timeout."""
+        self.commands = list(self.scenario.yaw_commands)
+        if self.commands:  # before the reset, so that even a command in the first steps lands exactly
+            self.supervisor.set_bridge(pause_at=float(self.commands[0][0]))
+        for d in self.data.values():
+            d.clear()  # (the step 0 before the reset)
+        if not _call(self.graph, self.reset):
+            raise RunError("sim_bridge: reset failed")
+        self.supervisor.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT)
+
+    def loop(self) -> None:
+        """The scenario to the bridge's exit: the operator commands at their steps, the supervisor's
+        kills and restarts in between, a progress bar."""
+        period_ns = round(self.params.control.period * 1e9)
+        started = time.monotonic()
+        bar = _progress_bar(float(self.scenario.duration))
+        while self.procs["sim_bridge"].running():
+            self.graph.spin_for(0.05)
+            now = self.data["truth"].newest(0) / 1e9
+            self.supervisor.check(now)
+            if self.commands and self.data["truth"].newest(0) + period_ns >= round(self.commands[0][0] * 1e9):  # paused there (pause_at)
+                self._send_command()
+            bar.update(round(min(now, bar.total) - bar.n, 2))
+        self.wall = time.monotonic() - started
+        bar.close()
+        self.graph.spin_for(1.0)
+        rc = self.procs["sim_bridge"].proc.returncode
+        if rc != 0:
+            raise RunError(f"sim_bridge: exited with status {rc} (see logs/sim_bridge.log)")
+
+    def _send_command(self) -> None:
+        """With the bridge paused before the next command's time: the command, between two steps; then
+        the pause for the one after it, and the bridge resumed."""
+        at, yaw = self.commands[0]
+        _quiesce(self.graph, _pause(self.graph, self.pause), self.data, self.recorder_diag if self.recording else None,
+                 self.namespace, self.supervisor.recorder_missed)
+        self.yaw_pub.publish(Float64(data=float(yaw)))
+        self.supervisor.last_yaw = float(yaw)
+        self.graph.spin_until(lambda: abs(float(self.diags["cpg"].latest.get("desired_yaw", "nan")) - yaw) < 1e-9, 5.0)
+        self.commands.pop(0)
+        if self.commands:
+            self.supervisor.set_bridge(pause_at=float(self.commands[0][0]))
+        _call(self.graph, self.resume)
+
+    def stop(self) -> None:
+        """OUT/faults.json (also after a failure: what was killed and restarted), then every process
+        stopped (SIGINT) and the graph closed."""
+        if self.supervisor is not None:
+            self.supervisor.write()
+        self.codes = {name: p.stop() for name, p in self.procs.items()}
+        self.graph.close()
+
+    def raise_if_failed(self) -> None:
+        """RunError naming each process that exited with an error (not a kill of the scenario's that the
+        run ended before its restart)."""
+        killed_last = self.supervisor.pending_kills() if self.supervisor is not None else set()
+        failed = {n: c for n, c in self.codes.items() if c not in (0, -2, 130) and not (c == -9 and n in killed_last)}
+        if failed:
+            raise RunError("; ".join(f"{n}: exited with status {c} (see logs/{n}.log)" for n, c in failed.items()))
+
+    def evaluate(self) -> dict[str, Any]:
+        """``OUT/rejections.json``, ``OUT/run.npz`` (the joined per-step arrays) and the evaluation
+        (huhr_eval.kpis.evaluate: kpis.json, timing.json, the figures); returns the KPI table."""
+        write_rejections(self.out, self.data, self.diags, self.bridge_diag)
+        run = _arrays(self.data, self.scenario)
+        np.savez_compressed(self.out / "run.npz", **vars(run))
+        # Fig. 14: the stack's record holds no estimate, so the figure plots the ground truth's heading and pitch
+        run.heading = kpis.ground_truth_heading(run, self.scenario)
+        run.pitch = np.array([body_attitude(q, 0.0).pitch for q in run.orientation])
+        plant = self.plant.name if self.plant is not None else NOMINAL
+        return kpis.evaluate(run, self.params, self.scenario, self.out, plant=plant, wall_s=self.wall, sim_s=self.scenario.duration,
+                             extra={"steps_evaluated": len(run.t)}).table
+
+
+def _progress_bar(duration: float) -> tqdm:
+    """A bar on a terminal; in a log (CI) a line every 10 s."""
+    return tqdm(total=round(duration, 2), unit="sim s", desc="  huhr run", file=sys.stdout,
+                mininterval=1.0 if sys.stdout.isatty() else 10.0, bar_format="{l_bar}{bar}| {n:.1f}/{total:g} s [{elapsed}, {rate_fmt}]")
+
+
 def run_stack(params: Params, scenario: Scenario, out: Path, namespace: str = "/huhr", record: bool = True,
               plant: Plant | None = None) -> dict[str, Any]:
     """Run the scenario on the multi-process stack, the bridge simulating ``plant`` (default: the
     nominal one); returns the KPI table (raises RunError)."""
-    from std_msgs.msg import Float64
-    from std_srvs.srv import Trigger
-
-    from huhr_eval.kpis import compute, write_tables
-    from huhr_ros.processes import DiagnosticsWatch, Graph
-
-    out.mkdir(parents=True, exist_ok=True)
-    for source, name in ((scenario.source, "scenario.yaml"), (params.source, "params.yaml")):  # what `huhr replay` reads
-        if Path(source).is_file():
-            shutil.copyfile(source, out / name)
-    logs = out / "logs"
-    logs.mkdir(exist_ok=True)
-    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env = dict(os.environ)
-    common = {"params_file": params.source, "scenario": scenario.source}
-    graph = Graph("huhr_run", executor="events")  # it only collects: a fraction of the CPU (huhr_ros.processes)
-    data = _collectors(graph, namespace, params, scenario)
-    diags = {name: DiagnosticsWatch(graph, f"{namespace}/{name}") for name in controller_inputs()}
-    recorder_diag = DiagnosticsWatch(graph, f"{namespace}/recorder")
-    bridge_diag = DiagnosticsWatch(graph, f"{namespace}/sim_bridge")
-    yaw_pub = graph.publisher(Float64, f"{namespace}/desired_yaw")
-    procs: dict[str, Any] = {}
-    supervisor: _Supervisor | None = None
+    stack = _Stack(params, scenario, out, namespace, plant)
     try:
-        procs["sim_bridge"] = NodeProcess(BRIDGE.module, logs / "sim_bridge.log", namespace, {
-            **common, "mode": "lockstep", "duration": float(scenario.duration), "seed": scenario.seed,
-            "plant": plant.source if plant is not None and not plant.nominal else "nominal",
-            "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0,
-            "lockstep_timeout": STARTUP_LOCKSTEP_TIMEOUT}, env)
-        reset = graph.node.create_client(Trigger, f"{namespace}/reset")
-        pause = graph.node.create_client(Trigger, f"{namespace}/pause")
-        resume = graph.node.create_client(Trigger, f"{namespace}/resume")
-        if not graph.spin_until(lambda: reset.service_is_ready() or not procs["sim_bridge"].running(), START_TIMEOUT):
-            raise RunError("sim_bridge: did not come up (see logs/sim_bridge.log)")
-        procs.update(start_controllers(logs, namespace, common, env))
-        recording = record and importlib.util.find_spec(RECORDER_MODULE) is not None
-        if recording:
-            procs["recorder"] = _start_recorder(out, logs, namespace, env)
-        expected = expected_subscriptions(set(CONSUMERS) | set(WATCHED), recording)
-
-        def ready() -> bool:
-            return connected(graph, diags, namespace, expected)
-
-        if not graph.spin_until(lambda: ready() or _dead(procs), START_TIMEOUT):
-            raise RunError("the stack did not connect within %.0f s (see logs/)" % START_TIMEOUT)
-        _raise_if_dead(procs)
-        graph.spin_for(1.0)
-        commands = list(scenario.yaw_commands)
-        supervisor = _Supervisor(graph, procs, data, diags, recorder_diag, out, logs, namespace, common, env, scenario)
-        if commands:  # before the reset, so that even a command in the first steps lands exactly
-            supervisor.set_bridge(pause_at=float(commands[0][0]))
-        for d in data.values():
-            d.clear()  # (the step 0 before the reset)
-        if not _call(graph, reset):
-            raise RunError("sim_bridge: reset failed")
-        supervisor.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT)
-        period_ns = round(params.control.period * 1e9)
-        started = time.monotonic()
-        # a bar on a terminal; in a log (CI) a line every 10 s
-        bar = tqdm(total=round(float(scenario.duration), 2), unit="sim s", desc="  huhr run", file=sys.stdout,
-                   mininterval=1.0 if sys.stdout.isatty() else 10.0, bar_format="{l_bar}{bar}| {n:.1f}/{total:g} s [{elapsed}, {rate_fmt}]")
-        while procs["sim_bridge"].running():
-            graph.spin_for(0.05)
-            now = data["truth"].newest(0) / 1e9
-            supervisor.check(now)
-            if commands and data["truth"].newest(0) + period_ns >= round(commands[0][0] * 1e9):  # paused there (pause_at)
-                _quiesce(graph, _pause(graph, pause), data, recorder_diag if recording else None, namespace,
-                         supervisor.recorder_missed)
-                yaw_pub.publish(Float64(data=float(commands[0][1])))
-                supervisor.last_yaw = float(commands[0][1])
-                graph.spin_until(lambda: abs(float(diags["cpg"].latest.get("desired_yaw", "nan")) - commands[0][1]) < 1e-9, 5.0)
-                commands.pop(0)
-                if commands:
-                    supervisor.set_bridge(pause_at=float(commands[0][0]))
-                _call(graph, resume)
-            bar.update(round(min(now, bar.total) - bar.n, 2))
-        wall = time.monotonic() - started
-        bar.close()
-        graph.spin_for(1.0)
-        rc = procs["sim_bridge"].proc.returncode
-        if rc != 0:
-            raise RunError(f"sim_bridge: exited with status {rc} (see logs/sim_bridge.log)")
+        stack.start(record)
+        stack.loop()
     finally:
-        if supervisor is not None:
-            supervisor.write()  # also when the run fails: what was killed and restarted
-        codes = {name: p.stop() for name, p in procs.items()}
-        graph.close()
-    killed_last = supervisor.pending_kills() if supervisor is not None else set()  # killed by the scenario, not yet restarted
-    failed = {n: c for n, c in codes.items() if c not in (0, -2, 130) and not (c == -9 and n in killed_last)}
-    if failed:
-        raise RunError("; ".join(f"{n}: exited with status {c} (see logs/{n}.log)" for n, c in failed.items()))
-    write_rejections(out, data, diags, bridge_diag)
-    run = _arrays(data, scenario)
-    table = compute(run, params, scenario)
-    table["plant"] = plant.name if plant is not None else NOMINAL
-    table["wall_time_s"] = wall
-    table["real_time_factor"] = scenario.duration / wall
-    table["steps_evaluated"] = len(run.t)
-    write_tables(out, table)
-    np.savez_compressed(out / "run.npz", **vars(run))
-    from huhr_eval import figures
-    from huhr_eval.kpis import ground_truth_heading
-    from huhr_core.attitude import body_attitude
-
-    run.heading = ground_truth_heading(run, scenario)
-    run.pitch = np.array([body_attitude(q, 0.0).pitch for q in run.orientation])
-    figures.write_figures(run, out, scenario.starts)
-    return table
+        stack.stop()
+    stack.raise_if_failed()
+    return stack.evaluate()
 
 
 def expected_subscriptions(topics: Any, recording: bool) -> dict[str, int]:
@@ -486,8 +540,6 @@ def expected_subscriptions(topics: Any, recording: bool) -> dict[str, int]:
 
 def _pause(graph: Any, client: Any) -> int | None:
     """Pause the bridge; returns the sim time (ns) of the step it holds, from its reply ("paused at t = 7.48 s")."""
-    from std_srvs.srv import Trigger
-
     future = client.call_async(Trigger.Request())
     if not (graph.spin_until(future.done, 10.0) and future.result().success):
         return None
@@ -521,8 +573,6 @@ class _Supervisor:
     def __init__(self, graph: Any, procs: dict[str, Any], data: dict[str, dict[int, Any]], diags: Mapping[str, Any],
                  recorder_diag: Any, out: Path, logs: Path, namespace: str, common: Mapping[str, Any],
                  env: Mapping[str, str], scenario: Scenario) -> None:
-        from huhr_bringup.restarts import RestartPolicy
-
         self.graph, self.procs, self.data, self.diags = graph, procs, data, diags
         self.recorder_diag = recorder_diag
         self.out, self.logs, self.namespace, self.common, self.env = out, logs, namespace, common, env
@@ -530,7 +580,7 @@ class _Supervisor:
         self.scenario = scenario
         self.kills = [f for f in scenario.kills() if f.target in procs]
         self.killed: list[dict[str, Any]] = []
-        self.down: dict[str, Any] = {}  # process -> its Event, until it is back
+        self.down: dict[str, Event] = {}  # process -> its Event, until it is back
         self.old: list[Any] = []
         self._by_scenario: set[str] = set()
         self._set_params = None
@@ -541,17 +591,9 @@ class _Supervisor:
         self.recorder_missed = 0
 
     def check(self, now: float) -> None:
-        import signal
-
-        while self.kills and now >= self.kills[0].at:
-            f = self.kills.pop(0)
-            p = self.procs[f.target]
-            if p.running():
-                os.kill(p.proc.pid, signal.SIGKILL)
-                p.proc.wait()
-                self._by_scenario.add(f.target)
-                self.killed.append({"process": f.target, "at": f.at, "sim_time": now})
-                print(f"  huhr run: t = {now:.2f} s: killed {f.target} (SIGKILL), as the scenario says", flush=True)
+        """At the supervisor's newest step ``now`` (s): the scenario's kills due, a restart for each
+        process found dead, and what is back."""
+        self._kill_due(now)
         for name, p in list(self.procs.items()):
             if name == "sim_bridge" or p.running():
                 continue
@@ -561,17 +603,34 @@ class _Supervisor:
         for name, event in list(self.down.items()):
             back = self._back_at(name, event) if event.back_at is None else event.back_at
             if back is not None and event.back_at is None:
-                event.back_at, event.wall_to_back_s = back, time.monotonic() - event.wall_died
-                print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
-                      f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
-                if name == "cpg":
-                    self._resume_go(back)
-                if name == "recorder":  # what it counts it has; the rest it cannot have
-                    self.recorder_missed = len(self.data["thrust"]) - self.recorder_diag.count(f"{self.namespace}/thrust")
+                self._mark_back(name, event, back)
             if back is not None and self._going_on(name, back):
                 del self.down[name]
                 if not self.down:
                     self.set_bridge(lockstep_timeout=NORMAL_LOCKSTEP_TIMEOUT, min_step_wall=0.0)
+
+    def _kill_due(self, now: float) -> None:
+        """SIGKILL to each process the scenario kills at or before ``now``, if it runs."""
+        while self.kills and now >= self.kills[0].at:
+            f = self.kills.pop(0)
+            p = self.procs[f.target]
+            if p.running():
+                os.kill(p.proc.pid, signal.SIGKILL)
+                p.proc.wait()
+                self._by_scenario.add(f.target)
+                self.killed.append({"process": f.target, "at": f.at, "sim_time": now})
+                print(f"  huhr run: t = {now:.2f} s: killed {f.target} (SIGKILL), as the scenario says", flush=True)
+
+    def _mark_back(self, name: str, event: Event, back: float) -> None:
+        """A restart is back at step ``back`` (s): noted in its event; a resumed cpg node told it may go
+        on, a restarted recorder's missed thrust messages counted."""
+        event.back_at, event.wall_to_back_s = back, time.monotonic() - event.wall_died
+        print(f"  huhr run: {name} is back at t = {back:.2f} s ({back - event.died_at:.2f} s of sim time, "
+              f"{event.wall_to_back_s:.1f} s wall after it died)", flush=True)
+        if name == "cpg":
+            self._resume_go(back)
+        if name == "recorder":  # what it counts it has; the rest it cannot have
+            self.recorder_missed = len(self.data["thrust"]) - self.recorder_diag.count(f"{self.namespace}/thrust")
 
     def pending_kills(self) -> set[str]:
         """Processes the scenario killed that have not been restarted yet (the run ended first)."""
@@ -589,29 +648,32 @@ class _Supervisor:
         event.wall_died = time.monotonic()
         print(f"  huhr run: t = {died_at:.2f} s: {name} died with status {status}; restart {event.attempt} of "
               f"{self.policy.max_restarts} in {event.delay_s:g} s", flush=True)
-        # Paced for the recorder too, though it is not in the loop: at full speed a slow restart on a
-        # loaded machine missed seconds of sim time, once the whole rest of the run.
+        # Paced for the recorder too, though it is not in the loop: at full speed, a slow restart on a
+        # loaded machine misses seconds of sim time, up to the whole rest of the run.
         self.set_bridge(lockstep_timeout=FAULT_STEP_WALL, min_step_wall=FAULT_STEP_WALL)
         p.stop()
         self.old.append(p)
         self.graph.spin_for(event.delay_s)
-        if name == "recorder":
-            self.procs[name] = _start_recorder(self.out, self.logs, self.namespace, self.env, event.attempt)
-            self.recorder_diag.latest = {}
-        else:
-            from huhr_ros.processes import NodeProcess
-
-            params = controller_params(self.common)
-            resume_file = {"cpg": self._resume_file, "mode_switcher": self._mode_file}.get(name, lambda _a: None)(event.attempt)
-            if resume_file is not None:
-                params["resume_from"] = resume_file
-            if name == "cpg" and resume_file is not None:  # hold the resumed targets until every consumer is back on
-                params.update(self._resume_wait(), resume_go=True)
-                self._resume_go(None)
-            self.diags[name].latest = {}
-            log = self.logs / f"{name}.{event.attempt}.log"
-            self.procs[name] = NodeProcess(controller(name).module, log, self.namespace, params, self.env)
+        self.procs[name] = self._start_again(name, event.attempt)
         self.down[name] = event
+
+    def _start_again(self, name: str, attempt: int) -> Any:
+        """The ``attempt``-th restart of a process: the recorder into ``OUT/bag.<attempt>``; a controller
+        node with its log ``logs/<name>.<attempt>.log``, the cpg node and the mode switcher resuming
+        from their last outputs."""
+        if name == "recorder":
+            recorder = _start_recorder(self.out, self.logs, self.namespace, self.env, attempt)
+            self.recorder_diag.latest = {}
+            return recorder
+        params = controller_params(self.common)
+        resume_file = {"cpg": self._resume_file, "mode_switcher": self._mode_file}.get(name, lambda _a: None)(attempt)
+        if resume_file is not None:
+            params["resume_from"] = resume_file
+        if name == "cpg" and resume_file is not None:  # hold the resumed targets until every consumer is back on
+            params.update(self._resume_wait(), resume_go=True)
+            self._resume_go(None)
+        self.diags[name].latest = {}
+        return NodeProcess(controller(name).module, self.logs / f"{name}.{attempt}.log", self.namespace, params, self.env)
 
     def _going_on(self, name: str, back: float) -> bool:
         """Whether a node that is back has left its restart behaviour, so that the bridge may run at full
@@ -629,9 +691,6 @@ class _Supervisor:
         (huhr_cpg.cpg_node: it holds until then, so that the first step of the run's record after
         the restart is a held one). None: only make the publisher, so that the node matches it
         while it starts."""
-        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-        from std_msgs.msg import Int64
-
         if self._go_pub is None:  # the cpg node's RESUME_GO_QOS
             qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -649,8 +708,6 @@ class _Supervisor:
     def _resume_file(self, attempt: int) -> str | None:
         """The last cpg_state and hip_targets of one stamp, and the operator's yaw in force, for the
         cpg node (huhr_core.resume); None when it died before its first output (it starts afresh)."""
-        from huhr_core import resume
-
         full, targets = self.data["cpg_full"], self.data["targets_full"]
         both = sorted(set(full.raw_stamps()) & set(targets.raw_stamps()), reverse=True)
         stamp = next((s for s in both if s in full and s in targets), None)  # the newest valid in both
@@ -663,8 +720,6 @@ class _Supervisor:
 
     def _mode_file(self, attempt: int) -> str | None:
         """The last gait_mode, for the mode switcher (huhr_core.resume.write_mode); None before its first."""
-        from huhr_core import resume
-
         full = self.data["mode_full"]
         stamp = full.newest(-1)
         if stamp < 0:
@@ -682,16 +737,14 @@ class _Supervisor:
         behind it, and what the dead process published in between would pass for its restart's.
         From the bridge's answer to ``pause``; it is resumed at once, unless it was paused already
         (for an operator command: the main loop sends that and resumes)."""
-        from std_srvs.srv import Trigger
-
         if self._clock_clients is None:
             self._clock_clients = tuple(self.graph.node.create_client(Trigger, f"{self.namespace}/{s}") for s in ("pause", "resume"))
-        pause, resume = self._clock_clients
-        future = pause.call_async(Trigger.Request())
+        pause_client, resume_client = self._clock_clients
+        future = pause_client.call_async(Trigger.Request())
         if not (self.graph.spin_until(future.done, 10.0) and future.result().success):
             raise RunError(f"sim_bridge: no answer to pause within 10 s (the supervisor's last step: t = {seen:.2f} s)")
         reply = future.result().message
-        if not reply.startswith("already") and not _call(self.graph, resume):
+        if not reply.startswith("already") and not _call(self.graph, resume_client):
             raise RunError(f"sim_bridge: no answer to resume within 10 s ({reply})")
         found = re.search(r"at t = (\S+) s", reply)
         if found is None:
@@ -709,7 +762,7 @@ class _Supervisor:
         if name == "recorder":
             # Back once it says (1 Hz diagnostics) it has recorded thrust. Not when its subscription shows in
             # the graph: the allocator matches it later, and at full speed on a loaded machine the bridge
-            # ran 2.5 s of sim time in between, none of it recorded.
+            # runs seconds of sim time in between, none of it recorded.
             back = self.recorder_diag.count(f"{self.namespace}/thrust") > 0
         else:
             back = bool(self.diags[name].latest) and self.diags[name].count("steps") > 0
@@ -717,9 +770,6 @@ class _Supervisor:
 
     def set_bridge(self, **values: float) -> None:
         """Set parameters of the bridge (lockstep_timeout, min_step_wall, pause_at)."""
-        from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-        from rcl_interfaces.srv import SetParameters
-
         if self._set_params is None:
             self._set_params = self.graph.node.create_client(SetParameters, f"{self.namespace}/sim_bridge/set_parameters")
         request = SetParameters.Request(parameters=[
@@ -733,8 +783,6 @@ class _Supervisor:
 
     def write(self) -> None:
         """OUT/faults.json, when something was killed or restarted."""
-        import json
-
         if self.killed or self.policy.events:
             doc = {"killed": self.killed, "restarts": self.policy.as_json(),
                    "still_down": sorted(self.down)}
@@ -754,8 +802,7 @@ def _raise_if_dead(procs: dict[str, Any]) -> None:
 
 
 def _call(graph: Any, client: Any) -> bool:
-    from std_srvs.srv import Trigger
-
+    """Call a Trigger service; whether it answered with success within 10 s."""
     future = client.call_async(Trigger.Request())
     return graph.spin_until(future.done, 10.0) and bool(future.result().success)
 

@@ -5,6 +5,9 @@ t, position (N, 3) and orientation (N, 4, xyzw) of base_link in ENU, mode, wall_
 desired_yaw, q (encoder angles), stance (a_i), in_contact, slip, normal_force,
 tangential_force, thrust, saturated.
 
+``compute`` gives the table below; ``evaluate`` is a run's whole evaluation, shared by ``huhr sim``
+and ``huhr run``: the table with the plant and the timing, ``kpis.json``, ``timing.json`` and the figures.
+
 | key | meaning |
 | --- | --- |
 | yaw_error_final_rad | mean |heading error| over the last 5 s on the floor before the first transition |
@@ -23,8 +26,9 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -33,6 +37,7 @@ from huhr_core.attitude import body_attitude, plane_heading, plane_normal
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import Params
 from huhr_core.scenario import Scenario
+from huhr_eval import figures
 
 YAW_BAND = 0.2
 FALL_DISTANCE = 0.5
@@ -143,3 +148,25 @@ def write_tables(out: Path, table: dict[str, Any]) -> None:
     (out / "kpis.json").write_text(json.dumps(kpis, indent=2) + "\n")
     timing = {key: table[key] for key in TIMING_KEYS if key in table}
     (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
+
+
+class Evaluation(NamedTuple):
+    """What ``evaluate`` gives: the KPI table and the figures it wrote."""
+
+    table: dict[str, Any]
+    figures: list[Path]
+
+
+def evaluate(run: Any, params: Params, scenario: Scenario, out: Path, *, plant: str, wall_s: float, sim_s: float,
+             extra: Mapping[str, Any] | None = None) -> Evaluation:
+    """The evaluation of a run, in-process (``huhr sim``) or on the stack (``huhr run``): the KPI table
+    (``compute``) with the plant's name, ``wall_time_s`` and ``real_time_factor`` (``sim_s`` of sim time
+    over ``wall_s``), then ``extra``; writes it (``write_tables``) and the paper's figures
+    (huhr_eval.figures.write_figures: ``run`` has the ``heading`` and ``pitch`` that Fig. 14 plots)."""
+    table = compute(run, params, scenario)
+    table["plant"] = plant
+    table["wall_time_s"] = wall_s
+    table["real_time_factor"] = sim_s / wall_s
+    table.update(extra or {})
+    write_tables(out, table)
+    return Evaluation(table, figures.write_figures(run, out, scenario.starts))
