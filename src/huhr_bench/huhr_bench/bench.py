@@ -56,16 +56,32 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
+from std_srvs.srv import Trigger
 
+from huhr_bag.reader import read_run
 from huhr_core.errors import HuhrError
-from huhr_core.graph import CONTROLLERS, controller_inputs
+from huhr_core.graph import BRIDGE, CONTROLLERS, RECORDER_MODULE, controller_inputs
+from huhr_core.params import load_params
+from huhr_core.scenario import load_scenario
+from huhr_eval.compare import EXACT
+from huhr_eval.golden import golden_names
+from huhr_ros.executors import events_available, executor_kind
 
-HOPS = {"hip_efforts": 4, "thrust": 5, "command": 5}
+
+def _hops(topic: str) -> int:
+    """DDS hops from the bridge's sensors to ``topic`` back at the bridge: one into each controller
+    up to the one that publishes it (CONTROLLERS is in the order a step flows through them), one back."""
+    return 1 + next(i for i, node in enumerate(CONTROLLERS, start=1) if topic in node.outputs)
+
+
+HOPS = {**{t: _hops(t) for t in BRIDGE.inputs}, "command": max(_hops(t) for t in BRIDGE.inputs)}
 """DDS hops from the bridge's sensors to each command: bridge -> mode_switcher -> cpg -> hip_pd
 (-> allocator) -> bridge. ``command``: both commands in, i.e. the thrust's chain."""
 WARMUP_STEPS = 25
@@ -231,6 +247,11 @@ class ChildCpu:
 
 # --- the measurements --------------------------------------------------------------------------
 
+def _failure(done: subprocess.CompletedProcess) -> list[str]:
+    """The last line a failed peer wrote (stderr, else stdout)."""
+    return (done.stderr or done.stdout).strip().splitlines()[-1:]
+
+
 def measure_pingpong(b: Bench) -> None:
     """Item 1: one-way latency between two bare rclpy processes."""
     work = b.fresh("pingpong")
@@ -247,7 +268,7 @@ def measure_pingpong(b: Bench) -> None:
         finally:
             _stop(pong)
         if done.returncode != 0 or not out.is_file():
-            raise BenchError(f"ping-pong ({kind}) failed: {(done.stderr or done.stdout).strip().splitlines()[-1:]}")
+            raise BenchError(f"ping-pong ({kind}) failed: {_failure(done)}")
         results[kind] = _percentiles(json.loads(out.read_text())["one_way_us"])
     p50, p99 = results["events"]
     b.add("pingpong_one_way_p50_us", p50, "µs", "raw rclpy ping-pong, one way, p50", 1)
@@ -255,30 +276,32 @@ def measure_pingpong(b: Bench) -> None:
     b.details["pingpong_us"] = {k: {"p50": v[0], "p99": v[1]} for k, v in results.items()}
 
 
-def measure_graph_floor(b: Bench) -> None:
-    """Item 1, the floor of items 4 and 5: the stack's graph in bare rclpy processes that compute
-    nothing (bench_peer ``null`` and ``drive``), read off the four nodes built in this process."""
+def _null_graph_spec(b: Bench, ns: str) -> dict[str, Any]:
+    """The graph of the four nodes built in this process in namespace ``ns``, as bench_peer ``null`` takes it."""
+    # rclpy and the nodes: imported only when the bench runs (the huhr CLI imports this module)
     import rclpy
 
     from huhr_bench.peer import graph_spec
     from huhr_eval.replay_inprocess import start_nodes
-    from huhr_bringup.run import WATCHED
     from huhr_ros.processes import controller_params
 
-    work = b.fresh("graph_floor")
-    ns = f"/huhr_bench_floor_{os.getpid()}"
     context = rclpy.Context()
     rclpy.init(args=[], context=context)
     nodes: dict[str, Any] = {}
     try:
         start_nodes(nodes, context, ns, controller_params({"params_file": b.params.source, "scenario": b.scenario.source}))
-        spec = graph_spec(nodes, ns)
+        return graph_spec(nodes, ns)
     finally:
         for node in nodes.values():
             node.destroy_node()
         rclpy.try_shutdown(context=context)
-    spec_file, out = work / "graph.json", work / "drive.json"
-    spec_file.write_text(json.dumps(spec, indent=1) + "\n")
+
+
+def _drive_null_graph(b: Bench, work: Path, spec_file: Path, out: Path) -> subprocess.CompletedProcess:
+    """A bench_peer ``null`` process per node of ``spec_file`` and the driver (``drive``, its
+    results in ``out``), until the driver is done."""
+    from huhr_bringup.run import WATCHED  # the supervisor's topics; huhr_bringup.run imports rclpy
+
     period = b.params.control.period
     timeout = PEER_TIMEOUT_S + 2 * (b.sizes.floor_paced + b.sizes.floor_steps) * period
     peers: dict[str, subprocess.Popen] = {}
@@ -287,14 +310,24 @@ def measure_graph_floor(b: Bench) -> None:
             with open(work / f"null_{name}.log", "w") as log:
                 peers[name] = subprocess.Popen(_peer("null", "--spec", str(spec_file), "--node", name), env=b.env,
                                                stdout=log, stderr=subprocess.STDOUT, text=True)
-        done = subprocess.run(_peer("drive", "--spec", str(spec_file), "--watched", ",".join(WATCHED), "--period", f"{period!r}",
+        return subprocess.run(_peer("drive", "--spec", str(spec_file), "--watched", ",".join(WATCHED), "--period", f"{period!r}",
                                     "--paced", str(b.sizes.floor_paced), "--steps", str(b.sizes.floor_steps), "--out", str(out)),
                               env=b.env, capture_output=True, text=True, timeout=timeout)
     finally:
         for p in peers.values():
             _stop(p)
+
+
+def measure_graph_floor(b: Bench) -> None:
+    """Item 1, the floor of items 4 and 5: the stack's graph in bare rclpy processes that compute
+    nothing (bench_peer ``null`` and ``drive``), read off the four nodes built in this process."""
+    work = b.fresh("graph_floor")
+    spec = _null_graph_spec(b, f"/huhr_bench_floor_{os.getpid()}")
+    spec_file, out = work / "graph.json", work / "drive.json"
+    spec_file.write_text(json.dumps(spec, indent=1) + "\n")
+    done = _drive_null_graph(b, work, spec_file, out)
     if done.returncode != 0 or not out.is_file():
-        raise BenchError(f"graph floor: the driver failed: {(done.stderr or done.stdout).strip().splitlines()[-1:]} (see {work})")
+        raise BenchError(f"graph floor: the driver failed: {_failure(done)} (see {work})")
     res = json.loads(out.read_text())
     p50, p99 = _percentiles(res["latency_us"][WARMUP_STEPS:])
     what = "raw rclpy, the stack's graph with null nodes (no physics, nothing computed)"
@@ -307,7 +340,7 @@ def measure_graph_floor(b: Bench) -> None:
 
 def measure_physics(b: Bench) -> None:
     """Item 2: MuJoCo alone, fixed commands."""
-    from huhr_sim_bridge.sim import HuhrSim
+    from huhr_sim_bridge.sim import HuhrSim  # mujoco: imported only when the bench runs (the huhr CLI imports this module)
 
     sim = HuhrSim.from_scenario(b.params, b.scenario)
     sim.apply_efforts(np.zeros(6))
@@ -323,7 +356,7 @@ def measure_physics(b: Bench) -> None:
 
 def measure_inprocess(b: Bench) -> None:
     """Item 3: huhr_core + MuJoCo in one process."""
-    from huhr_eval import inprocess
+    from huhr_eval import inprocess  # mujoco: imported only when the bench runs (the huhr CLI imports this module)
 
     t0 = time.perf_counter()
     trace = inprocess.run(b.params, b.scenario, duration=b.sizes.sim_s)
@@ -335,14 +368,14 @@ def measure_inprocess(b: Bench) -> None:
 
 def measure_lockstep(b: Bench) -> None:
     """Item 4 (and the recorder's CPU share of item 7): run_stack without and with the recorder."""
-    from huhr_bringup.run import run_stack
+    from huhr_bringup.run import run_stack  # rclpy: imported only when the bench runs (the huhr CLI imports this module)
 
     for record in (False, True):
         name = "lockstep_recorded" if record else "lockstep"
         out = b.fresh(name)
         with ChildCpu() as cpu:
             table = run_stack(b.params, b.scenario, out, namespace=BENCH_NAMESPACE, record=record)
-        end = cpu.last_seen("huhr_sim_bridge.bridge_node")
+        end = cpu.last_seen(BRIDGE.module)
         wall = float(table["wall_time_s"])
         shares = cpu.shares(end - wall, end) if end is not None else {}
         steps = max(int(table.get("steps_evaluated", 0)), 1)
@@ -355,58 +388,64 @@ def measure_lockstep(b: Bench) -> None:
         b.add(f"{name}_rtf", table["real_time_factor"], "x", f"full stack, lockstep, on {b.scenario.name} ({what}), real-time factor",
               4, ">= 10x" if not record else "")
         if record:
-            share = shares.get("huhr_bag.recorder")
+            share = shares.get(RECORDER_MODULE)
             if share is None:
                 raise BenchError("the recorder's CPU was not sampled (did it start? see lockstep_recorded/logs/recorder.log)")
             b.add("recorder_cpu_share", share, "cores", f"recorder CPU during {b.scenario.name} (1 = one core)", 7)
             b.add("recorder_cpu_fraction_of_stack", share / sum(shares.values()), "", "recorder share of the stack's CPU", 7)
 
 
+def _call(graph: Any, client: Any) -> bool:
+    """Call a Trigger service; whether it answered success within 10 s."""
+    future = client.call_async(Trigger.Request())
+    return graph.spin_until(future.done, 10.0) and bool(future.result().success)
+
+
 def _realtime_ready(graph: Any, diags: dict[str, Any], ns: str) -> bool:
-
+    """Each node reports a publisher on each of its inputs, and the bridge's commands have publishers."""
     inputs = all(diags[n].count(f"publishers_{t}") >= 1 for n, topics in controller_inputs().items() for t in topics)
-    return inputs and all(graph.node.count_publishers(f"{ns}/{t}") >= 1 for t in ("hip_efforts", "thrust"))
+    return inputs and all(graph.node.count_publishers(f"{ns}/{t}") >= 1 for t in BRIDGE.inputs)
 
 
-def measure_realtime(b: Bench) -> None:
-    """Items 5 and 6: the bridge in realtime mode with the four nodes."""
-    from std_srvs.srv import Trigger
+def _start_realtime(b: Bench, graph: Any, clients: dict[str, Any], diags: dict[str, Any], procs: dict[str, Any], logs: Path,
+                    latency_log: Path) -> None:
+    """Start the bridge in realtime mode, holding step 0 by itself (``pause_at`` 0: no service
+    call races its start-up), then the four nodes; return once every node is connected and the
+    bridge's ``clients`` see its services."""
+    from huhr_ros.processes import DIAGNOSTICS_PERIOD_S, START_TIMEOUT, NodeProcess  # rclpy: only when the bench runs
 
-    from huhr_ros.processes import START_TIMEOUT
-    from huhr_ros.processes import DiagnosticsWatch, Graph, NodeProcess
-
-    work = b.fresh("realtime")
-    logs = work / "logs"
-    logs.mkdir()
-    ns = BENCH_NAMESPACE
-    latency_log = work / "latency.csv"
     common = {"params_file": b.params.source, "scenario": b.scenario.source}
+    bridge = procs["sim_bridge"] = NodeProcess(BRIDGE.module, logs / "sim_bridge.log", BENCH_NAMESPACE, {
+        **common, "mode": "realtime", "real_time_factor": 1.0, "duration": float(b.sizes.realtime_s), "seed": b.scenario.seed,
+        "current": [float(c) for c in b.scenario.current], "latency_log": str(latency_log), "diagnostics_period": 0.5,
+        "pause_at": 0.0}, b.env)
+    served = lambda: all(c.service_is_ready() for c in clients.values())  # noqa: E731
+    if not (graph.spin_until(lambda: served() or not bridge.running(), START_TIMEOUT) and served()):
+        raise BenchError(f"realtime: the bridge did not come up (see {logs / 'sim_bridge.log'})")
+    for spec in CONTROLLERS:
+        procs[spec.name] = NodeProcess(spec.module, logs / f"{spec.name}.log", BENCH_NAMESPACE,
+                                       {**common, "diagnostics_period": DIAGNOSTICS_PERIOD_S}, b.env)
+    dead = lambda: [n for n, p in procs.items() if not p.running()]  # noqa: E731
+    if not graph.spin_until(lambda: _realtime_ready(graph, diags, BENCH_NAMESPACE) or bool(dead()), START_TIMEOUT):
+        raise BenchError(f"realtime: the stack did not connect within {START_TIMEOUT:.0f} s (see {logs})")
+    if dead():
+        raise BenchError(f"realtime: {', '.join(dead())} died at start-up (see {logs})")
+
+
+def _run_realtime(b: Bench, logs: Path, latency_log: Path) -> dict[str, dict[str, str]]:
+    """The bridge in realtime mode (1x) with the four nodes for ``realtime_s``, from a reset once
+    all are connected; returns each node's last /diagnostics values."""
+    from huhr_ros.processes import DiagnosticsWatch, Graph  # rclpy: only when the bench runs
+
     graph = Graph("huhr_bench")
-    diags = {name: DiagnosticsWatch(graph, f"{ns}/{name}") for name in controller_inputs()}
-    procs: dict[str, NodeProcess] = {}
-
-    def call(client: Any) -> bool:
-        future = client.call_async(Trigger.Request())
-        return graph.spin_until(future.done, 10.0) and bool(future.result().success)
-
+    diags = {name: DiagnosticsWatch(graph, f"{BENCH_NAMESPACE}/{name}") for name in controller_inputs()}
+    # before the bridge starts, so that it knows them (and their reply readers) before it serves
+    clients = {name: graph.node.create_client(Trigger, f"{BENCH_NAMESPACE}/{name}") for name in ("reset", "resume")}
+    procs: dict[str, Any] = {}
     try:
-        procs["sim_bridge"] = NodeProcess("huhr_sim_bridge.bridge_node", logs / "sim_bridge.log", ns, {
-            **common, "mode": "realtime", "real_time_factor": 1.0, "duration": float(b.sizes.realtime_s), "seed": b.scenario.seed,
-            "current": [float(c) for c in b.scenario.current], "latency_log": str(latency_log), "diagnostics_period": 0.5}, b.env)
-        clients = {name: graph.node.create_client(Trigger, f"{ns}/{name}") for name in ("pause", "reset", "resume")}
-        if not graph.spin_until(lambda: clients["pause"].service_is_ready() or not procs["sim_bridge"].running(), START_TIMEOUT):
-            raise BenchError(f"realtime: the bridge did not come up (see {logs / 'sim_bridge.log'})")
-        if not call(clients["pause"]):
-            raise BenchError("realtime: the bridge did not pause")
-        for spec in CONTROLLERS:
-            procs[spec.name] = NodeProcess(spec.module, logs / f"{spec.name}.log", ns, {**common, "diagnostics_period": 0.2}, b.env)
-        dead = lambda: [n for n, p in procs.items() if not p.running()]  # noqa: E731
-        if not graph.spin_until(lambda: _realtime_ready(graph, diags, ns) or bool(dead()), START_TIMEOUT):
-            raise BenchError(f"realtime: the stack did not connect within {START_TIMEOUT:.0f} s (see {logs})")
-        if dead():
-            raise BenchError(f"realtime: {', '.join(dead())} died at start-up (see {logs})")
+        _start_realtime(b, graph, clients, diags, procs, logs, latency_log)
         graph.spin_for(1.0)
-        if not (call(clients["reset"]) and call(clients["resume"])):
+        if not (_call(graph, clients["reset"]) and _call(graph, clients["resume"])):
             raise BenchError("realtime: the bridge did not reset and resume")
         if not graph.spin_until(lambda: not procs["sim_bridge"].running(), 3 * b.sizes.realtime_s + 30.0):
             raise BenchError("realtime: the bridge did not finish its duration")
@@ -416,30 +455,41 @@ def measure_realtime(b: Bench) -> None:
         graph.close()
     if codes.get("sim_bridge") != 0 or not latency_log.is_file():
         raise BenchError(f"realtime: the bridge exited with {codes.get('sim_bridge')} (see {logs / 'sim_bridge.log'})")
+    return {name: watch.latest for name, watch in diags.items()}
 
-    rows = [line.split(",") for line in latency_log.read_text().splitlines()[1:]]
-    last = max(int(r[0]) for r in rows)
-    rows = [r for r in rows if int(r[0]) == last][WARMUP_STEPS:]
-    lat: dict[str, list[float]] = {"hip_efforts": [], "thrust": [], "command": []}
+
+def _add_latency(b: Bench, latency_log: Path) -> None:
+    """Item 5, from the bridge's latency_log: the steps after the reset (its last epoch) less the
+    first WARMUP_STEPS, from the publish of the sensors to the receipt of each command."""
+    lines = latency_log.read_text().splitlines()
+    col = {name: i for i, name in enumerate(lines[0].split(","))}
+    rows = [line.split(",") for line in lines[1:]]
+    last = max(int(r[col["epoch"]]) for r in rows)
+    rows = [r for r in rows if int(r[col["epoch"]]) == last][WARMUP_STEPS:]
+    lat: dict[str, list[float]] = {key: [] for key in HOPS}
     missed = 0
-    for _, _, sent, efforts, thrust in rows:
-        if not (efforts and thrust):
+    for r in rows:
+        received = [r[col[f"{t}_ns"]] for t in BRIDGE.inputs]
+        if not all(received):
             missed += 1
             continue
-        e, t = (int(efforts) - int(sent)) / 1e3, (int(thrust) - int(sent)) / 1e3
-        lat["hip_efforts"].append(e)
-        lat["thrust"].append(t)
-        lat["command"].append(max(e, t))
-    for key, label in (("command", "hip_efforts and thrust"), ("hip_efforts", "hip_efforts"), ("thrust", "thrust")):
+        us = [(int(ns) - int(r[col["published_ns"]])) / 1e3 for ns in received]
+        for t, value in zip(BRIDGE.inputs, us):
+            lat[t].append(value)
+        lat["command"].append(max(us))
+    for key, label in (("command", " and ".join(BRIDGE.inputs)), *((t, t) for t in BRIDGE.inputs)):
         p50, p99 = _percentiles(lat[key])
         what = f"realtime, sensors to {label} of the same step ({HOPS[key]} hops)"
         b.add(f"realtime_sensor_to_{key}_p50_us", p50, "µs", f"{what}, p50", 5)
         b.add(f"realtime_sensor_to_{key}_p99_us", p99, "µs", f"{what}, p99", 5, "<= 5000 µs" if key == "command" else "")
     b.details["realtime"] = {"steps": len(rows), "steps_without_both_commands": missed, "sim_s": b.sizes.realtime_s}
 
+
+def _add_node_compute(b: Bench, diagnostics: dict[str, dict[str, str]], logs: Path) -> None:
+    """Item 6, from each node's last /diagnostics: its compute and thread CPU time per step."""
     node_details = {}
     for name in controller_inputs():
-        d = diags[name].latest
+        d = diagnostics[name]
         try:
             p50, p99 = float(d["compute_only_p50_us"]), float(d["compute_only_p99_us"])
         except (KeyError, ValueError):
@@ -460,36 +510,51 @@ def measure_realtime(b: Bench) -> None:
     b.details["nodes"] = node_details
 
 
-def measure_recorder(b: Bench) -> None:
-    """Item 7: the recorder's highest lossless aggregate rate on the stack's message mix."""
-    import yaml
+def measure_realtime(b: Bench) -> None:
+    """Items 5 and 6: the bridge in realtime mode with the four nodes."""
+    work = b.fresh("realtime")
+    logs = work / "logs"
+    logs.mkdir()
+    latency_log = work / "latency.csv"
+    diagnostics = _run_realtime(b, logs, latency_log)
+    _add_latency(b, latency_log)
+    _add_node_compute(b, diagnostics, logs)
 
-    from huhr_bench.peer import blast_topics
-    from huhr_ros.processes import NodeProcess
 
-    work = b.fresh("recorder_rate")
-    rates = list(b.sizes.recorder_rates)
-    prefix = f"/huhr_bench_rec_{os.getpid()}"
-    phases = blast_topics(prefix, len(rates))
+def _record_blast(b: Bench, work: Path, prefix: str, rates: list[float], phases: list[list[str]]) -> dict[str, int]:
+    """The recorder on every topic of ``phases`` while bench_peer ``blast`` sends them (what it
+    sent: ``work/blast.json``); the messages recorded per topic."""
+    from huhr_ros.processes import NodeProcess  # rclpy: only when the bench runs
+
     bag = work / "bag"
-    rec = NodeProcess("huhr_bag.recorder", work / "recorder.log", None,
-                      {"output": str(bag), "topics": [t for topics in phases for t in topics]}, b.env)
-    sent_file = work / "blast.json"
+    topics = [t for phase in phases for t in phase]
+    rec = NodeProcess(RECORDER_MODULE, work / "recorder.log", None, {"output": str(bag), "topics": topics}, b.env)
     try:
         done = subprocess.run(_peer("blast", "--prefix", prefix, "--rates", ",".join(f"{r:g}" for r in rates),
-                                    "--seconds", f"{b.sizes.recorder_seconds:g}", "--out", str(sent_file)),
+                                    "--seconds", f"{b.sizes.recorder_seconds:g}", "--out", str(work / "blast.json")),
                               env=b.env, capture_output=True, text=True,
                               timeout=PEER_TIMEOUT_S + len(rates) * 10 * b.sizes.recorder_seconds)
         time.sleep(1.0)  # the recorder drains what DDS delivered
     finally:
         code = rec.stop(timeout=30.0)
-    if done.returncode != 0 or not sent_file.is_file():
-        raise BenchError(f"recorder: the blaster failed: {(done.stderr or done.stdout).strip().splitlines()[-1:]}")
+    if done.returncode != 0 or not (work / "blast.json").is_file():
+        raise BenchError(f"recorder: the blaster failed: {_failure(done)}")
     if code != 0 or not (bag / "metadata.yaml").is_file():
         raise BenchError(f"recorder: exited with {code} and no metadata.yaml (see {work / 'recorder.log'})")
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    counts = {t["topic_metadata"]["name"]: int(t["message_count"]) for t in info["topics_with_message_count"]}
-    sent = json.loads(sent_file.read_text())
+    return {t["topic_metadata"]["name"]: int(t["message_count"]) for t in info["topics_with_message_count"]}
+
+
+def measure_recorder(b: Bench) -> None:
+    """Item 7: the recorder's highest lossless aggregate rate on the stack's message mix."""
+    from huhr_bench.peer import blast_topics  # rclpy: only when the bench runs
+
+    work = b.fresh("recorder_rate")
+    rates = list(b.sizes.recorder_rates)
+    prefix = f"/huhr_bench_rec_{os.getpid()}"
+    phases = blast_topics(prefix, len(rates))
+    counts = _record_blast(b, work, prefix, rates, phases)
+    sent = json.loads((work / "blast.json").read_text())
     report = []
     best: dict[str, Any] | None = None
     for phase, topics in zip(sent["phases"], phases):
@@ -509,12 +574,7 @@ def measure_recorder(b: Bench) -> None:
 
 def measure_replay(b: Bench) -> None:
     """Item 8: ``huhr replay`` on the golden bags (quick: the first steps of one)."""
-    import dataclasses
-
-    from huhr_bag.reader import read_run
-    from huhr_eval.golden import golden_names
-    from huhr_eval.compare import EXACT
-    from huhr_eval.replay import replay, scenario_file
+    from huhr_eval.replay import replay, scenario_file  # rclpy: only when the bench runs
 
     root = Path(os.environ.get("HUHR_GOLDEN_DIR", "bags/golden"))
     if not root.is_dir():
@@ -530,8 +590,8 @@ def measure_replay(b: Bench) -> None:
             scenario = scenario_file(run, None)
             if b.sizes.replay_steps is not None:  # the first steps only: every topic, and the operator, cut there
                 keep = set(run.steps[: b.sizes.replay_steps])
-                run = dataclasses.replace(run, stepped={t: {s: d for s, d in v.items() if s in keep} for t, v in run.stepped.items()},
-                                          operator=[o for o in run.operator if o[0] <= max(keep)])
+                run = replace(run, stepped={t: {s: d for s, d in v.items() if s in keep} for t, v in run.stepped.items()},
+                              operator=[o for o in run.operator if o[0] <= max(keep)])
             result = replay(run, b.params.source, scenario, {}, work / name / "logs", progress=False, in_process=in_process,
                             tolerance=EXACT)
             if result.problems or result.wall_s <= 0:
@@ -616,10 +676,6 @@ def markdown(figures: dict[str, Figure], rat: dict[str, Ratio], meta: dict[str, 
 
 
 def _meta(command: str) -> dict[str, Any]:
-    from importlib import metadata
-
-    from huhr_ros.executors import events_available, executor_kind
-
     try:
         rclpy_version = metadata.version("rclpy")
     except metadata.PackageNotFoundError:
@@ -638,32 +694,23 @@ def _meta(command: str) -> dict[str, Any]:
     }
 
 
-def run_bench(out: Path, quick: bool = False, domain: int | None = None, only: list[str] | None = None) -> dict[str, Any]:
-    """Run the measurements (``only``: those whose function name contains one of these words),
-    write ``out/bench.md`` and ``out/bench.json``, and return the JSON document."""
-    from huhr_core.params import load_params
-    from huhr_core.scenario import load_scenario
-
-    if out.exists() and not out.is_dir():
-        raise BenchError(f"--out {out} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
-    os.environ["ROS_DOMAIN_ID"] = str(domain if domain is not None else random.randint(101, 230))
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    sizes = QUICK if quick else FULL
-    params = load_params()
+def _scenario(sizes: Sizes, out: Path) -> Any:
+    """``paper``, or with ``sizes.sim_s`` a short one (``out/paper_short.yaml``): the same planes
+    and start, fewer seconds."""
     scenario = load_scenario("paper")
-    if sizes.sim_s is not None:  # a short paper: the same planes and start, fewer seconds
-        import yaml
+    if sizes.sim_s is None:
+        return scenario
+    doc = yaml.safe_load(Path(scenario.source).read_text())
+    doc["name"], doc["duration"] = f"{scenario.name}_{sizes.sim_s:g}s", float(sizes.sim_s)
+    doc.pop("expect", None)
+    short = out / "paper_short.yaml"
+    short.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return load_scenario(str(short))
 
-        doc = yaml.safe_load(Path(scenario.source).read_text())
-        doc["name"], doc["duration"] = f"{scenario.name}_{sizes.sim_s:g}s", float(sizes.sim_s)
-        doc.pop("expect", None)
-        short = out / "paper_short.yaml"
-        short.write_text(yaml.safe_dump(doc, sort_keys=False))
-        scenario = load_scenario(str(short))
-    command = "huhr bench" + (" --quick" if quick else "") + f" --out {out}"
-    meta = _meta(command)
-    bench = Bench(out=out, sizes=sizes, quick=quick, params=params, scenario=scenario, env=dict(os.environ))
+
+def _measure(bench: Bench, only: list[str] | None) -> dict[str, float]:
+    """Run the MEASUREMENTS (``only``: those whose function name contains one of these words) in
+    order; the wall seconds of each."""
     timings = {}
     for title, fn in MEASUREMENTS:
         if only and not any(word in fn.__name__ for word in only):
@@ -672,6 +719,23 @@ def run_bench(out: Path, quick: bool = False, domain: int | None = None, only: l
         t0 = time.monotonic()
         fn(bench)
         timings[fn.__name__] = time.monotonic() - t0
+    return timings
+
+
+def run_bench(out: Path, quick: bool = False, domain: int | None = None, only: list[str] | None = None) -> dict[str, Any]:
+    """Run the measurements (``only``: those whose function name contains one of these words),
+    write ``out/bench.md`` and ``out/bench.json``, and return the JSON document."""
+    if out.exists() and not out.is_dir():
+        raise BenchError(f"--out {out} exists and is not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    os.environ["ROS_DOMAIN_ID"] = str(domain if domain is not None else random.randint(101, 230))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    sizes = QUICK if quick else FULL
+    params = load_params()
+    scenario = _scenario(sizes, out)
+    meta = _meta("huhr bench" + (" --quick" if quick else "") + f" --out {out}")
+    bench = Bench(out=out, sizes=sizes, quick=quick, params=params, scenario=scenario, env=dict(os.environ))
+    timings = _measure(bench, only)
     meta["load_after"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
     meta["seconds_per_measurement"] = timings
     meta["sizes"] = asdict(sizes)
