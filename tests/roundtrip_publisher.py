@@ -18,6 +18,7 @@ import time
 
 def build_message(spec: dict):
     from geometry_msgs.msg import Vector3, Wrench
+
     from huhr_msgs.msg import ThrusterCommand
 
     msg = ThrusterCommand()
@@ -42,6 +43,7 @@ def main(argv: list[str]) -> int:
 
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
+
     from huhr_msgs.msg import ThrusterCommand
 
     rclpy.init()

@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from huhr_eval.inprocess import run
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
+from huhr_eval.inprocess import run
 
 WALL_X = 1.5
 """m of floor before the wall of the short-wall run."""

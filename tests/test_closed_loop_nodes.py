@@ -160,9 +160,9 @@ def test_the_robot_reaches_the_wall_and_climbs_it(run) -> None:
 
 
 def test_the_stack_reproduces_the_in_process_loop_bit_for_bit_on_one_machine(run) -> None:
-    from huhr_eval.inprocess import run as run_in_process
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
+    from huhr_eval.inprocess import run as run_in_process
 
     pos = np.array([p for _, p in run["truth"]])[:-1]  # the in-process trace holds steps 0 .. N-1
     reference = run_in_process(load_params(), load_scenario(run["scenario"])).position

@@ -124,3 +124,33 @@ def test_documented_resume_bound() -> None:
     text = _prose(DOCS / "faults.md")
     assert f"no hip target moves more than {bound} rad per 20 ms step" in text
     assert "the bound on the jump in `hip_targets` at a restart is 0 rad" in text
+
+
+def test_node_table_is_the_graph() -> None:
+    """The README's node table names each node of huhr_core.graph with its package and
+    executable, every input it waits for and every output it publishes."""
+    from huhr_core.graph import BRIDGE, CONTROLLERS
+
+    rows = {}
+    for line in README.read_text().splitlines():
+        m = re.match(r"\| `(\w+)` \((\w+), `(\w+)`\)", line)
+        if m:
+            cells = line.split("|")
+            rows[m.group(1)] = (m.group(2), m.group(3), set(re.findall(r"`([\w/]+)`", cells[2])),
+                                set(re.findall(r"`([\w/]+)`", cells[3])))
+    for node in (*CONTROLLERS, BRIDGE):
+        name = "sim_bridge" if node is BRIDGE else node.name
+        assert name in rows, sorted(rows)
+        package, executable, subscribes, publishes = rows[name]
+        assert (package, executable) == (node.package, node.executable), name
+        assert set(node.inputs) | set(node.operator) <= subscribes, (name, set(node.inputs) - subscribes)
+        assert set(node.outputs) <= publishes, (name, set(node.outputs) - publishes)
+
+
+@pytest.mark.parametrize("page", [README, DOCS / "jazzy-apt.md"], ids=lambda p: p.name)
+def test_pip_pins_in_the_docs_are_the_pinned_ones(page: Path) -> None:
+    pins = dict(re.findall(r"^([A-Za-z0-9_.-]+)==(\S+)", (ROOT / "requirements" / "requirements.txt").read_text(), re.M))
+    quoted = re.findall(r"\b([A-Za-z0-9_.-]+)==([0-9][\w.]*)", page.read_text())
+    assert quoted, f"{page.name} quotes no pins"
+    for name, version in quoted:
+        assert pins.get(name) == version, f"{page.name}: {name}=={version}, requirements.txt pins {pins.get(name)}"

@@ -24,8 +24,8 @@ from huhr_core.params import load_params
 
 PER_TOPIC = 10_000
 RANDOM_EVERY = 10  # one random, well-formed message after every 10 malformed ones
-BATCH = 5  # per topic, then wait for the counts: the nodes' keep-last-10 queues must not overflow (the mode
-# switcher's own gait_mode messages share the cpg and allocator queues with ours)
+BATCH = 100  # per topic, then wait for the counts: well inside the publishers' history (huhr_ros.qos.WRITER_DEPTH),
+# so that a node that lags behind a whole batch still gets every message (its subscriptions keep all)
 CLOCK_S = 1000.0
 NODES = ("mode_switcher", "cpg", "hip_pd", "allocator")
 SUBSCRIBERS = {  # input topic -> nodes that subscribe to it (README, "Nodes and topics"; tests/test_docs.py)
@@ -185,12 +185,15 @@ MAKERS = {"imu": _imu, "joint_states": _joints, "wall_distance": _range, "gait_m
 @pytest.fixture(scope="module")
 def fuzzed(tmp_path_factory):
     from builtin_interfaces.msg import Time
-    from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, HipTargets, ThrusterCommand
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Imu, JointState, Range
     from std_msgs.msg import Float64
 
+    from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, HipTargets, ThrusterCommand
+    from huhr_ros import qos
     from huhr_ros.processes import DiagnosticsWatch, Graph, start_controllers
+
+    assert BATCH < qos.WRITER_DEPTH, "a batch must fit in the publishers' history"
 
     types = {"imu": Imu, "joint_states": JointState, "wall_distance": Range, "gait_mode": GaitMode, "desired_yaw": Float64,
              "hip_targets": HipTargets, "cpg_state": CpgState, "hip_efforts": HipEfforts}

@@ -80,8 +80,8 @@ def stack(tmp_path_factory):
 
     from huhr_bringup.run import CONSUMERS
     from huhr_core.graph import controller_inputs
-    from huhr_ros.processes import connected, start_controllers
     from huhr_msgs.msg import GaitMode
+    from huhr_ros.processes import connected, start_controllers
 
     env = ros_test_env()
     tmp = tmp_path_factory.mktemp("operator_tools")

@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from huhr_eval.inprocess import run
-from huhr_eval.kpis import compute
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
+from huhr_eval.inprocess import run
+from huhr_eval.kpis import compute
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "src" / "huhr_bringup" / "scenarios"
 SLOPE_RUN_S = 30.0

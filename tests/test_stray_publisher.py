@@ -62,10 +62,10 @@ DURATION_S = 10.0
 
 def _garbage(k: int) -> dict[str, object]:
     """Message k of each topic: malformed in one of the ways the nodes' checks name."""
-    from huhr_msgs.msg import HipEfforts, ThrusterCommand
     from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Float64
 
+    from huhr_msgs.msg import HipEfforts, ThrusterCommand
     from huhr_ros.msgs import JOINT_NAMES
 
     imu = Imu()
@@ -97,11 +97,11 @@ def _garbage(k: int) -> dict[str, object]:
 
 def flood(ns: str, start_s: float, stop_s: float, rate: float, expect: dict[str, int], out: Path) -> int:
     import rclpy
-    from huhr_msgs.msg import HipEfforts, ThrusterCommand
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Float64
 
+    from huhr_msgs.msg import HipEfforts, ThrusterCommand
     from huhr_ros import qos
     from huhr_ros.executors import make_executor
     from huhr_ros.msgs import cdr_stamp_ns, set_stamp

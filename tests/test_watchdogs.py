@@ -23,9 +23,16 @@ from huhr_core.params import load_params
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import fill_cpg_state, fill_gait_mode, stamp_ns, time_from_ns
-
 from huhr_ros.testing import (
-    PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace,
+    PERIOD_NS,
+    DiagnosticsWatch,
+    Graph,
+    NodeProcess,
+    imu_msg,
+    joint_state_msg,
+    ros_test_env,
+    stamped,
+    unique_namespace,
 )
 
 START_TIMEOUT = 30.0

@@ -22,7 +22,15 @@ from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_ros.msgs import fill_cpg_state, fill_gait_mode, seconds, stamp_ns
 from huhr_ros.testing import (
-    PERIOD_NS, DiagnosticsWatch, Graph, NodeProcess, imu_msg, joint_state_msg, ros_test_env, stamped, unique_namespace,
+    PERIOD_NS,
+    DiagnosticsWatch,
+    Graph,
+    NodeProcess,
+    imu_msg,
+    joint_state_msg,
+    ros_test_env,
+    stamped,
+    unique_namespace,
 )
 
 STEPS = 300

@@ -32,8 +32,8 @@ import sys
 
 from sensor_msgs.msg import Imu, Range
 
-from huhr_core.attitude import body_attitude
 from huhr_core import resume
+from huhr_core.attitude import body_attitude
 from huhr_core.errors import ResumeError
 from huhr_core.mode import ModeSwitcher
 from huhr_core.params import Params

@@ -66,8 +66,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
-from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.duration import Duration
+from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -77,9 +77,9 @@ from std_srvs.srv import Trigger
 from huhr_core.errors import HuhrError, ParameterError
 from huhr_core.silence import ends_silence
 from huhr_msgs.msg import HipEfforts, LegContacts, ThrusterCommand
-from huhr_sim_bridge import convert
 from huhr_ros import qos
 from huhr_ros.executors import make_executor
+from huhr_sim_bridge import convert
 from huhr_sim_bridge.hold import CommandHold
 
 NODE_NAME = "sim_bridge"

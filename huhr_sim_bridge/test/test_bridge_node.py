@@ -23,6 +23,7 @@ from typing import Callable
 
 import numpy as np
 import pytest
+
 from huhr_ros.testing import PERIOD_NS
 
 LOCKSTEP_TIMEOUT = 0.25

@@ -35,8 +35,8 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from huhr_core.errors import HuhrError
@@ -177,9 +177,9 @@ def closest_edges(bag: Path, scenario: Any, params: Any) -> list[Any]:
 
 
 def list_bags(root: Path, params_file: str | None = None) -> int:
-    from huhr_eval.edges import NOISE
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
+    from huhr_eval.edges import NOISE
 
     params = load_params(params_file)
     total = 0

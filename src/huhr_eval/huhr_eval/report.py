@@ -214,9 +214,8 @@ def _render_snapshots(npz: Path, params: Any, scenario: Any, steps: list[tuple[s
 def write_report(run_dir: Path, params: Any = None, scenario: Any = None, out: Path | None = None,
                  gif: bool = False, snapshots: bool = True) -> Path:
     """Write the report of a run directory (module docstring); returns the path of report.md."""
-    from huhr_eval import figures
-    from huhr_eval import kpis
     from huhr_core.attitude import body_attitude
+    from huhr_eval import figures, kpis
 
     run_dir = Path(run_dir)
     run, npz = load_run(run_dir)

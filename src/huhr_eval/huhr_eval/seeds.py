@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from huhr_eval.kpis import LOWER_IS_BETTER
 from huhr_core.errors import HuhrError
+from huhr_eval.kpis import LOWER_IS_BETTER
 
 COLUMNS = ("transition_duration_s", "climb_height_m", "yaw_error_final_rad", "max_stance_slip_ratio", "max_abs_thrust_n")
 """The figures of the table, in its order."""
@@ -53,10 +53,9 @@ def parse_seeds(text: str) -> list[int]:
 
 def run_one(scenario: str, seed: int, plant: str) -> dict[str, Any]:
     """The KPIs of one in-process run (picklable, for the process pool)."""
-    from huhr_eval import inprocess
-    from huhr_eval import kpis
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
+    from huhr_eval import inprocess, kpis
     from huhr_sim_bridge.plant import load_plant
 
     params, s, p = load_params(), load_scenario(scenario), load_plant(plant)

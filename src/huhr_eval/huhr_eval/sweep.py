@@ -29,8 +29,8 @@ from typing import Any
 
 import yaml
 
-from huhr_eval.kpis import LOWER_IS_BETTER
 from huhr_core.errors import HuhrError
+from huhr_eval.kpis import LOWER_IS_BETTER
 
 NOT_GATED = ("max_stance_slip_ratio",)
 """Bounds of the base scenario's ``expect`` that the cells report but are not judged by."""
@@ -73,10 +73,9 @@ def cell_scenario(base: dict[str, Any], cell: Cell) -> dict[str, Any]:
 
 def run_cell(path: str) -> dict[str, Any]:
     """Run one cell's scenario file in process and return its KPI table (a worker's job)."""
-    from huhr_eval import inprocess
-    from huhr_eval import kpis
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
+    from huhr_eval import inprocess, kpis
 
     params, scenario = load_params(), load_scenario(path)
     return kpis.compute(inprocess.run(params, scenario), params, scenario)

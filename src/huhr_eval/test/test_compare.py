@@ -12,9 +12,9 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from huhr_bag.reader import RunBag
+from huhr_core.params import load_params
 from huhr_eval.compare import EXACT, PORTABLE, Tolerance, compare_topic, failures, first_difference, table, ulp_distance
 from huhr_eval.edges import NOISE, Edges, explain
-from huhr_core.params import load_params
 from huhr_msgs.msg import CpgState, GaitMode, ThrusterCommand
 from huhr_ros.msgs import time_from_ns
 

@@ -8,11 +8,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from huhr_eval.kpis import compute
 from huhr_core.attitude import Attitude, quaternion_from_attitude
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import load_params
 from huhr_core.scenario import load_scenario
+from huhr_eval.kpis import compute
 
 
 def synthetic(n_floor=500, n_trans=200, n_wall=300, slip=0.0, fall=False):

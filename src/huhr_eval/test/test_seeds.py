@@ -40,8 +40,8 @@ def test_the_worst_is_the_largest_error_and_the_smallest_climb() -> None:
 def test_the_pitch_spread_is_taken_after_the_first_c1() -> None:
     import numpy as np
 
-    from huhr_eval.seeds import pitch_after_c1
     from huhr_core.mode import TRANSITION
+    from huhr_eval.seeds import pitch_after_c1
 
     class Trace:
         t = np.arange(0.0, 10.0, 0.02)

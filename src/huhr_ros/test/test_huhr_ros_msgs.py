@@ -9,9 +9,9 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from huhr_msgs.msg import CpgState  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
+from huhr_msgs.msg import CpgState  # noqa: E402
 from huhr_ros import msgs  # noqa: E402
 
 
