@@ -50,11 +50,14 @@ class Stamps:
         self.k = 0
 
     def next(self, msg, future: bool = False):
+        from huhr_ros.mapping import DEFAULT_MAPPING
         from huhr_ros.msgs import time_from_ns
 
         t = round((CLOCK_S + 100.0 if future else 1.0 + self.k * 1e-3) * 1e9)
         msg.header.stamp = time_from_ns(t)
-        msg.header.frame_id = FUZZ_FRAME  # gait_mode, cpg_state, hip_targets, hip_efforts are outputs too: tell ours apart
+        # gait_mode, cpg_state, hip_targets, hip_efforts are outputs too: tell ours apart. The IMU, an input only,
+        # carries the frame the controllers expect (imu_frame_id), else every sample of it is rejected for that.
+        msg.header.frame_id = DEFAULT_MAPPING.imu_frame_id if type(msg).__name__ == "Imu" else FUZZ_FRAME
         return msg
 
 

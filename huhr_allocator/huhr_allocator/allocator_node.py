@@ -17,18 +17,25 @@ The attitude (pitch, and the roll in the reference plane) is that of the CPG nod
 being left in a transition is not in GaitMode, so this node reads the scenario's planes too.
 
 Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): when any input is silent (a sensor
-dropped out, a node upstream died) each step, also from a /clock tick, publishes the last thrust
+dropped out, a node upstream died) each step, also from a watchdog tick (/clock, or the robot time on wall time), publishes the last thrust
 command again: the adhesion that keeps the stance legs pressed to their wall (the cpg node
 freezes the gait meanwhile). /diagnostics is ERROR until every input is back.
 
-Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
+Topics (relative; default namespace /huhr); QoS and time: huhr_ros.qos, huhr_ros.node (docs/nodes.md):
   subscribes  imu (sensor_msgs/Imu), joint_states (sensor_msgs/JointState), gait_mode
               (huhr_msgs/GaitMode), cpg_state (huhr_msgs/CpgState), hip_efforts (huhr_msgs/HipEfforts),
-              /clock
+              /clock when use_sim_time
   publishes   thrust (huhr_msgs/ThrusterCommand), /diagnostics
+
+The IMU and the joints are read through the driver mapping (huhr_ros.mapping): the IMU's
+frame_id must be ``imu_frame_id`` (another is rejected), its orientation is turned into
+base_link's by ``imu_rotation``, and the joints named ``joint_names`` into the paper's q_i by
+``joint_offsets`` and ``joint_signs``.
 
 Parameters:
   scenario (string, read-only, default "paper"): scenario name or file (plane pitches).
+  joint_names, joint_offsets, joint_signs, imu_rotation, imu_frame_id: the driver mapping
+              (docs/driver-contract.md#joint-and-imu-mapping; default hip_1..hip_6, 0, +1, identity, base_link).
 """
 
 from __future__ import annotations
@@ -45,6 +52,7 @@ from huhr_core.params import Params
 from huhr_core.scenario import load_scenario
 from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, ThrusterCommand
 from huhr_ros import msgs, qos
+from huhr_ros.mapping import declare_driver_mapping, describe
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
 from huhr_ros.sync import Joined
@@ -61,11 +69,12 @@ class AllocatorNode(ControllerNode):
         name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: the plane pitches")
         self.scenario = load_scenario(name)
         self.pitches = self.scenario.pitches
+        self.mapping = declare_driver_mapping(self)
         self.planner = ThrustPlanner(self.params)
         self.pub = self.advertise(ThrusterCommand, "thrust", qos.CONTROL)
         self._msg = ThrusterCommand()  # filled and published each step (publish serialises it at once)
-        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
-        self.subscribe(JointState, "joint_states", self.input("joint_states", self.read_joints), qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", lambda m: msgs.imu_orientation(m, self.mapping)), qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance_and_heading_error), qos.CONTROL)
         self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
@@ -73,7 +82,13 @@ class AllocatorNode(ControllerNode):
         self.setup_watchdog(INPUTS)
         self._last: ThrusterCommand | None = None
         t = self.params.thrusters
-        self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}")
+        mapped = describe(self.mapping)
+        self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}"
+                               + (f"; driver mapping: {mapped}" if mapped else ""))
+
+    def _joints(self, msg: JointState) -> tuple[object, str]:
+        """(q, dq) in the paper's convention (msgs.joint_reading), with the absurd-velocity bound of the parameter file."""
+        return msgs.joint_reading(msg, self.mapping, msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
     def _on_params(self, params: Params) -> None:
         self.planner = ThrustPlanner(params)  # stateless: rebuilt with the new C_T and limits

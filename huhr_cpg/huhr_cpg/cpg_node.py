@@ -20,8 +20,8 @@ use is on /diagnostics (``desired_yaw``). The message has no stamp: for a run th
 for bit, send it while no step is in flight (e.g. with the bridge paused).
 
 Safe state (huhr_ros.node, huhr_ros.watchdog): when ``imu``, ``gait_mode``, ``joint_states`` or
-``thrust`` has been silent for more than ``safety.watchdog_timeout`` of sim time, the gait
-freezes: each step (also from a /clock tick) publishes the last targets again, with target
+``thrust`` has been silent for more than ``safety.watchdog_timeout`` of sim (or robot) time, the gait
+freezes: each step (also from a watchdog tick (/clock, or the robot time on wall time)) publishes the last targets again, with target
 velocity 0, and the oscillators stand still. When the inputs are back the network goes on from
 where it stood, one period later: the targets continue with no jump. (Without thrust the stance
 legs are not pressed to their wall, so the gait must not go on; joint_states and thrust are
@@ -44,10 +44,10 @@ a consumer has shown, on its own side, that it takes the held targets. A message
 after the resumed state's (one latched for an earlier restart) does not count. The step that ends
 the hold repeats the targets once more.
 
-Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
+Topics (relative; default namespace /huhr); QoS and time: huhr_ros.qos, huhr_ros.node (docs/nodes.md):
   subscribes  imu (sensor_msgs/Imu), gait_mode (huhr_msgs/GaitMode), desired_yaw (std_msgs/Float64),
               joint_states (sensor_msgs/JointState) and thrust (huhr_msgs/ThrusterCommand) for the
-              watchdog only, /clock; after a restart with resume_go, ~/resume_go (std_msgs/Int64, latched)
+              watchdog only, /clock when use_sim_time; after a restart with resume_go, ~/resume_go (std_msgs/Int64, latched)
   publishes   cpg_state (huhr_msgs/CpgState), hip_targets (huhr_msgs/HipTargets), /diagnostics
 
 Parameters:
@@ -55,6 +55,10 @@ Parameters:
   resume_from (string, read-only, default ""): a resume file (huhr_core.resume); empty: start fresh.
   resume_wait_hip_targets, resume_wait_cpg_state (int, read-only, default 0): see above.
   resume_go (bool, read-only, default false): with resume_from, hold until ~/resume_go says so (see above).
+  imu_rotation, imu_frame_id: the IMU's mounting (huhr_ros.mapping, docs/driver-contract.md#joint-and-imu-mapping;
+              default identity, base_link): an imu of another frame_id is rejected; the orientation and
+              the angular velocity are turned into base_link's. (joint_states is watched for its
+              stamps only: its names and convention do not matter here.)
 """
 
 from __future__ import annotations
@@ -77,6 +81,7 @@ from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
 from huhr_msgs.msg import CpgState, GaitMode, HipTargets, ThrusterCommand
 from huhr_ros import msgs, qos
+from huhr_ros.mapping import declare_driver_mapping, describe
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
 from huhr_ros.sync import Joined
@@ -97,6 +102,7 @@ class CpgNode(ControllerNode):
         name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: plane pitches and the default desired yaw")
         self.scenario = load_scenario(name)
         self.pitches = self.scenario.pitches
+        self.mapping = declare_driver_mapping(self, joints=False)
         self.desired_yaw = wrap_heading(self.scenario.desired_yaw)
         self.planner = GaitPlanner(self.params)
         self._held: object | None = None  # the last CpgOutput published: the safe output, with its velocity zeroed
@@ -126,7 +132,7 @@ class CpgNode(ControllerNode):
         self.pub_state = self.advertise(CpgState, "cpg_state", qos.CONTROL)
         self.pub_targets = self.advertise(HipTargets, "hip_targets", qos.CONTROL)
         self._state_msg, self._targets_msg = CpgState(), HipTargets()  # filled and published each step
-        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_motion), qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", lambda m: msgs.imu_motion(m, self.mapping)), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(Float64, "desired_yaw", self._on_desired_yaw, qos.OPERATOR)
         self.join = self.make_join("imu", ["gait_mode"], on_time_reset=self._on_time_reset)
@@ -136,7 +142,7 @@ class CpgNode(ControllerNode):
         self.diag.extra["desired_yaw"] = self.desired_yaw
         self.get_logger().info(
             f"scenario {self.scenario.name!r}, desired yaw {self.desired_yaw:g} rad, omega {self.params.cpg.omega:g} Hz; "
-            f"params {self.robot.file}")
+            f"params {self.robot.file}" + (f"; driver mapping: {mapped}" if (mapped := describe(self.mapping, joints=False)) else ""))
 
     def _on_go(self, msg: Int64, after_ns: int) -> None:
         if msg.data > after_ns:

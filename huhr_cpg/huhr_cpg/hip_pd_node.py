@@ -3,8 +3,9 @@
     ros2 run huhr_cpg hip_pd_node
     python -m huhr_cpg.hip_pd_node --ros-args -r __ns:=/robot2
 
-For each step t_k it joins ``joint_states`` (hip_1..hip_6, q_i modulo 2 pi) and ``hip_targets``
-(unwrapped q_i^d) stamped t_k and publishes ``hip_efforts`` stamped t_k:
+For each step t_k it joins ``joint_states`` (q_i modulo 2 pi, the joints named ``joint_names``,
+through ``joint_offsets`` and ``joint_signs``: huhr_ros.mapping) and ``hip_targets`` (unwrapped
+q_i^d) stamped t_k and publishes ``hip_efforts`` stamped t_k, in the paper's convention:
 huhr_core.pd.pd_torque with the wrapped position error, k_p = hip_motor.kp, k_d = hip_motor.kd,
 clamped to +-hip_motor.effort_limit. A non-finite input is rejected (that step gets no command;
 the driver holds the last one). An empty joint_states.velocity reads as zeros.
@@ -15,11 +16,15 @@ encoders. When ``joint_states`` is silent it cannot close the loop and publishes
 driver's command-silence rule then holds the legs (huhr_sim_bridge.hold, docs/driver-contract.md). Either way
 /diagnostics is ERROR.
 
-Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
-  subscribes  joint_states (sensor_msgs/JointState), hip_targets (huhr_msgs/HipTargets), /clock
+Topics (relative; default namespace /huhr); QoS and time: huhr_ros.qos, huhr_ros.node (docs/nodes.md):
+  subscribes  joint_states (sensor_msgs/JointState), hip_targets (huhr_msgs/HipTargets),
+              /clock when use_sim_time
   publishes   hip_efforts (huhr_msgs/HipEfforts), /diagnostics
 
 hip_motor.kp, hip_motor.kd and hip_motor.effort_limit may be set while running.
+
+Parameters (huhr_ros.mapping; docs/driver-contract.md#joint-and-imu-mapping):
+  joint_names, joint_offsets, joint_signs: the driver's joints (default hip_1..hip_6, 0, +1).
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ from sensor_msgs.msg import JointState
 from huhr_core.pd import pd_torque
 from huhr_msgs.msg import HipEfforts, HipTargets
 from huhr_ros import msgs, qos
+from huhr_ros.mapping import declare_driver_mapping, describe
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.sync import Joined
 
@@ -43,16 +49,23 @@ class HipPdNode(ControllerNode):
 
     def start(self) -> None:
         self.setup_common(["joint_states", "hip_targets"])
+        self.mapping = declare_driver_mapping(self, imu=False)
         self.pub = self.advertise(HipEfforts, "hip_efforts", qos.CONTROL)
         self._msg = HipEfforts()  # filled and published each step (publish serialises it at once)
-        self.subscribe(JointState, "joint_states", self.input("joint_states", self.read_joints), qos.CONTROL)
+        self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(HipTargets, "hip_targets", self.input("hip_targets", msgs.hip_targets), qos.CONTROL)
         self.join = self.make_join("joint_states", ["hip_targets"])
         self.setup_watchdog(["joint_states", "hip_targets"])
         self._held_targets: tuple[np.ndarray, np.ndarray] | None = None
         self._zeros = np.zeros(msgs.N_LEGS)
         m = self.params.hip_motor
-        self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}")
+        mapped = describe(self.mapping, imu=False)
+        self.get_logger().info(f"kp {m.kp:g} N m/rad, kd {m.kd:g} N m s/rad, effort limit {m.effort_limit:g} N m; params {self.robot.file}"
+                               + (f"; driver mapping: {mapped}" if mapped else ""))
+
+    def _joints(self, msg: JointState) -> tuple[object, str]:
+        """(q, dq) in the paper's convention (msgs.joint_reading), with the absurd-velocity bound of the parameter file."""
+        return msgs.joint_reading(msg, self.mapping, msgs.ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
 
     def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
         """The PD on the last targets (target velocity 0), while hip_targets is silent."""

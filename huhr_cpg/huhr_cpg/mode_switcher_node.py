@@ -10,13 +10,14 @@ or ``use_range`` false) d is None and c1 falls back to the pitch-rise detector o
 rejected (NaN) range also gives None for that step. The planes come from the scenario.
 
 Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): while ``imu`` is silent each step,
-also from a /clock tick, publishes the last gait mode again (the plane assignment holds; c1/c2
+also from a watchdog tick (/clock, or the robot time on wall time), publishes the last gait mode again (the plane assignment holds; c1/c2
 are not evaluated). /diagnostics is ERROR meanwhile. A silent ``wall_distance`` (publisher
 there, no samples for the timeout) is treated as no range sensor: c1 falls back to the pitch
 rise, and the step does not wait for it.
 
-Topics (relative; default namespace /huhr), QoS reliable, volatile, keep last 10:
-  subscribes  imu (sensor_msgs/Imu), wall_distance (sensor_msgs/Range, +inf: nothing ahead), /clock
+Topics (relative; default namespace /huhr); QoS and time: huhr_ros.qos, huhr_ros.node (docs/nodes.md):
+  subscribes  imu (sensor_msgs/Imu), wall_distance (sensor_msgs/Range, +inf: nothing ahead),
+              /clock when use_sim_time
   publishes   gait_mode (huhr_msgs/GaitMode), /diagnostics (diagnostic_msgs/DiagnosticArray)
 
 Parameters:
@@ -24,6 +25,9 @@ Parameters:
   resume_from (string, read-only, default ""): a resume file (huhr_core.resume.write_mode, the last
               GaitMode) to start from: ``huhr run`` gives one to a restarted mode switcher.
   use_range (bool, read-only, default true): use wall_distance when it has a publisher.
+  imu_rotation, imu_frame_id: the IMU's mounting (huhr_ros.mapping, docs/driver-contract.md#joint-and-imu-mapping;
+              default identity, base_link): an imu of another frame_id is rejected, and the orientation
+              is turned into base_link's before the pitch is taken.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from huhr_core.params import Params
 from huhr_core.scenario import load_scenario
 from huhr_msgs.msg import GaitMode
 from huhr_ros import msgs, qos
+from huhr_ros.mapping import declare_driver_mapping, describe
 from huhr_ros.node import ControllerNode, run
 from huhr_ros.params import declare_node_parameter
 from huhr_ros.sync import Joined
@@ -55,6 +60,7 @@ class ModeSwitcherNode(ControllerNode):
         self.scenario = load_scenario(name)
         self.use_range = bool(declare_node_parameter(
             self, "use_range", True, "use wall_distance for c1 when it has a publisher; else the pitch-rise fallback"))
+        self.mapping = declare_driver_mapping(self, joints=False)
         self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
         resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume.write_mode) to start from",
                                              allow_empty=True)
@@ -67,7 +73,7 @@ class ModeSwitcherNode(ControllerNode):
             self.get_logger().info(f"resumed from {resume_file}: mode {mode} on plane {wall_index}")
         self.pub = self.advertise(GaitMode, "gait_mode", qos.CONTROL)
         self._msg = GaitMode()  # filled and published each step (publish serialises it at once)
-        self.subscribe(Imu, "imu", self.input("imu", msgs.imu_orientation), qos.CONTROL)
+        self.subscribe(Imu, "imu", self.input("imu", lambda m: msgs.imu_orientation(m, self.mapping)), qos.CONTROL)
         others, optional = [], {}
         if self.use_range:
             self.sub_range = self.subscribe(Range, "wall_distance", self.input("wall_distance", msgs.range_distance), qos.CONTROL)
@@ -77,7 +83,8 @@ class ModeSwitcherNode(ControllerNode):
         self._last: GaitMode | None = None
         self.get_logger().info(
             f"scenario {self.scenario.name!r} ({len(self.scenario.planes)} planes), "
-            f"c1 from {'wall_distance, else ' if self.use_range else ''}the pitch rise; params {self.robot.file}")
+            f"c1 from {'wall_distance, else ' if self.use_range else ''}the pitch rise; params {self.robot.file}"
+            + (f"; driver mapping: {mapped}" if (mapped := describe(self.mapping, joints=False)) else ""))
 
     def _on_params(self, params: Params) -> None:
         self.switcher.set_params(params)  # thresholds sized again; the detector keeps its samples

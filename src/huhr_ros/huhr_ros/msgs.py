@@ -1,8 +1,10 @@
 """Checked conversions between the HUHR topics and huhr_core's arrays.
 
-Each ``*_from_msg`` returns ``(value, "")`` or ``(None, reason)``: a malformed or non-finite
-input is rejected with the reason, never passed on. Each ``fill_*`` writes a huhr_core result
-into a message. Frames: messages are REP-103 (base_link, ENU world); huhr_core.frames converts.
+Each reader returns ``(value, "")`` or ``(None, reason)``: a malformed or non-finite input is
+rejected with the reason, never passed on. Each ``fill_*`` writes a huhr_core result into a
+message. Frames: messages are REP-103 (base_link, ENU world); huhr_core.frames converts. The
+driver's inputs (``imu``, ``joint_states``) are read through a ``huhr_ros.mapping.DriverMapping``:
+its joint names, offsets and signs, and its IMU's frame_id and mounting rotation.
 """
 
 from __future__ import annotations
@@ -17,9 +19,10 @@ from builtin_interfaces.msg import Time
 
 from huhr_core.frames import wrench_to_ros
 from huhr_core.mode import CLIMB, PITCH_MATCH, TRANSITION, ModeOutput
+from huhr_ros.mapping import DEFAULT_MAPPING, DriverMapping, base_imu, paper_joints
 
 NS_PER_S = 1_000_000_000
-JOINT_NAMES = tuple(f"hip_{i}" for i in range(1, 7))
+JOINT_NAMES = DEFAULT_MAPPING.joint_names
 N_LEGS = 6
 N_THRUSTERS = 8
 BASE_FRAME = "base_link"
@@ -76,8 +79,11 @@ def _finite(values: Any, n: int, what: str) -> tuple[np.ndarray | None, str]:
     return a, ""
 
 
-def imu_orientation(msg: Any) -> tuple[np.ndarray | None, str]:
-    """The base_link-in-ENU quaternion (x, y, z, w) of a sensor_msgs/Imu."""
+def _imu_quaternion(msg: Any, mapping: DriverMapping) -> tuple[np.ndarray | None, str]:
+    """The IMU frame's orientation (x, y, z, w) as the driver reports it, checked, with its frame_id."""
+    frame = msg.header.frame_id
+    if frame != mapping.imu_frame_id:
+        return None, f"imu: header.frame_id {frame!r} is not imu_frame_id {mapping.imu_frame_id!r} (the frame the mounting rotation is for)"
     if msg.orientation_covariance[0] == -1.0:
         return None, "imu: orientation_covariance[0] = -1 (no orientation estimate)"
     o = msg.orientation
@@ -90,18 +96,31 @@ def imu_orientation(msg: Any) -> tuple[np.ndarray | None, str]:
     return q, ""
 
 
-def imu_motion(msg: Any) -> tuple[tuple[np.ndarray, np.ndarray | None] | None, str]:
+def imu_orientation(msg: Any, mapping: DriverMapping = DEFAULT_MAPPING) -> tuple[np.ndarray | None, str]:
+    """The base_link-in-ENU quaternion (x, y, z, w) of a sensor_msgs/Imu whose frame_id is
+    ``mapping.imu_frame_id`` (huhr_ros.mapping.base_imu)."""
+    q, reason = _imu_quaternion(msg, mapping)
+    if q is None or mapping.imu_identity:
+        return q, reason
+    return base_imu(mapping, q, None, None)[0], ""
+
+
+def imu_motion(msg: Any, mapping: DriverMapping = DEFAULT_MAPPING
+               ) -> tuple[tuple[np.ndarray, np.ndarray | None] | None, str]:
     """The quaternion of ``imu_orientation`` and the gyro's angular_velocity (rad/s, base_link);
     the gyro is None when angular_velocity_covariance[0] = -1 (REP-145: not provided)."""
-    q, reason = imu_orientation(msg)
+    q, reason = _imu_quaternion(msg, mapping)
     if q is None:
         return None, reason
-    if msg.angular_velocity_covariance[0] == -1.0:
-        return (q, None), ""
-    w = msg.angular_velocity
-    omega, reason = _finite([w.x, w.y, w.z], 3, "imu.angular_velocity")
-    if omega is None:
-        return None, reason
+    omega = None
+    if msg.angular_velocity_covariance[0] != -1.0:
+        w = msg.angular_velocity
+        omega, reason = _finite([w.x, w.y, w.z], 3, "imu.angular_velocity")
+        if omega is None:
+            return None, reason
+    if mapping.imu_identity:
+        return (q, omega), ""
+    q, omega, _ = base_imu(mapping, q, omega, None)
     return (q, omega), ""
 
 
@@ -109,12 +128,15 @@ ABSURD_VELOCITY_FACTOR = 5.0
 """A hip velocity beyond this many times ``hip_motor.velocity_limit`` is a sensor fault, not a reading."""
 
 
-def joint_reading(msg: Any, names: Sequence[str] = JOINT_NAMES, max_velocity: float = math.inf
+def joint_reading(msg: Any, mapping: DriverMapping = DEFAULT_MAPPING, max_velocity: float = math.inf
                   ) -> tuple[tuple[np.ndarray, np.ndarray] | None, str]:
-    """(q, dq) of the hips from a sensor_msgs/JointState, in leg order, by joint name.
+    """(q, dq) of the hips from a sensor_msgs/JointState, in leg order, matched by the joint names
+    of ``mapping`` (in any order; other joints are ignored), in the paper's convention
+    (huhr_ros.mapping.paper_joints: offsets and signs).
 
     An empty velocity array reads as zeros (JointState allows it). A velocity beyond
     ``max_velocity`` (rad/s) is rejected: no motor turns that fast (1e6 rad/s is a fault)."""
+    names = mapping.joint_names
     index = {str(n): i for i, n in enumerate(msg.name)}
     missing = [n for n in names if n not in index]
     if missing:
@@ -134,6 +156,9 @@ def joint_reading(msg: Any, names: Sequence[str] = JOINT_NAMES, max_velocity: fl
             return None, f"joint_states.velocity of {names[int(fast[0])]} = {dq[fast[0]]:g} rad/s is beyond {max_velocity:g}"
     else:
         dq = np.zeros(len(names))
+    if mapping.joints_identity:
+        return (q, dq), ""
+    q, dq, _ = paper_joints(mapping, q, dq, ())
     return (q, dq), ""
 
 

@@ -17,6 +17,7 @@ from huhr_ros import msgs  # noqa: E402
 
 def _imu(omega=(0.1, -0.2, 0.3), covariance0: float = 0.0) -> Imu:
     m = Imu()
+    m.header.frame_id = "base_link"  # the default mapping's imu_frame_id (huhr_ros.mapping)
     m.orientation.w = 1.0
     m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = omega
     m.angular_velocity_covariance[0] = covariance0
