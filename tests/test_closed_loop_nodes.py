@@ -88,7 +88,8 @@ def run(tmp_path_factory):
         up = graph.spin_until(lambda: (reset.service_is_ready() and graph.node.count_publishers(f"{ns}/imu") > 0) or not bridge.running(),
                               START_TIMEOUT)
         assert up and bridge.running(), bridge.output()
-        nodes = {name: NodeProcess(module, tmp / f"{name}.log", ns, {"scenario": str(scenario), "diagnostics_period": 0.2}, env)
+        nodes = {name: NodeProcess(module, tmp / f"{name}.log", ns,
+                                   {"scenario": str(scenario), "diagnostics_period": 0.2, "use_sim_time": True}, env)
                  for name, module in NODES.items()}
         procs += nodes.values()
         ok = graph.spin_until(lambda: _ready(diags) or not all(p.running() for p in procs), START_TIMEOUT)

@@ -70,7 +70,8 @@ def graph():
 
 
 def _start(graph: Graph, module: str, tag: str, tmp_path, ns: str) -> NodeProcess:
-    return NodeProcess(module, tmp_path / f"{tag}.log", ns, {"scenario": "paper", "diagnostics_period": 0.05}, ros_test_env())
+    return NodeProcess(module, tmp_path / f"{tag}.log", ns, {"scenario": "paper", "diagnostics_period": 0.05, "use_sim_time": True},
+                       ros_test_env())
 
 
 def test_cpg_freezes_on_a_silent_imu_and_resumes_without_a_jump(graph: Graph, tmp_path) -> None:
@@ -220,7 +221,7 @@ def test_mode_switcher_does_not_wait_for_a_silent_range_sensor(graph: Graph, tmp
 
     ns = unique_namespace("wd_mode")
     proc = NodeProcess("huhr_cpg.mode_switcher_node", tmp_path / "mode.log", ns,
-                       {"scenario": "paper", "diagnostics_period": 0.05, "join_timeout": 30.0}, ros_test_env())
+                       {"scenario": "paper", "diagnostics_period": 0.05, "join_timeout": 30.0, "use_sim_time": True}, ros_test_env())
     try:
         stamps: list[int] = []
         graph.collect(GaitMode, f"{ns}/gait_mode", fn=lambda m: stamps.append(stamp_ns(m.header.stamp)))

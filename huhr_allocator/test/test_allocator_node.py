@@ -50,7 +50,8 @@ def node(tmp_path_factory):
     env = ros_test_env()
     ns = unique_namespace("alloc")
     tmp = tmp_path_factory.mktemp("alloc")
-    proc = NodeProcess("huhr_allocator.allocator_node", tmp / "alloc.log", ns, {"scenario": "paper", "diagnostics_period": 0.1}, env)
+    proc = NodeProcess("huhr_allocator.allocator_node", tmp / "alloc.log", ns,
+                       {"scenario": "paper", "diagnostics_period": 0.1, "use_sim_time": True}, env)
     graph = Graph("allocator_test")
     yield graph, proc, ns, tmp, env
     graph.close()

@@ -45,7 +45,7 @@ def node(tmp_path_factory):
     env = ros_test_env()
     ns = unique_namespace("cpg")
     proc = NodeProcess("huhr_cpg.cpg_node", tmp_path_factory.mktemp("cpg") / "cpg.log", ns,
-                       {"scenario": "paper", "diagnostics_period": 0.1}, env)
+                       {"scenario": "paper", "diagnostics_period": 0.1, "use_sim_time": True}, env)
     graph = Graph("cpg_test")
     yield graph, proc, ns
     graph.close()

@@ -24,7 +24,8 @@ START_TIMEOUT = 30.0
 def node(tmp_path_factory):
     env = ros_test_env()
     ns = unique_namespace("pd")
-    proc = NodeProcess("huhr_cpg.hip_pd_node", tmp_path_factory.mktemp("pd") / "pd.log", ns, {"diagnostics_period": 0.1}, env)
+    proc = NodeProcess("huhr_cpg.hip_pd_node", tmp_path_factory.mktemp("pd") / "pd.log", ns,
+                       {"diagnostics_period": 0.1, "use_sim_time": True}, env)
     graph = Graph("hip_pd_test")
     yield graph, proc, ns
     graph.close()

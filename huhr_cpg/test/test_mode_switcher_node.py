@@ -62,7 +62,7 @@ def setup(tmp_path_factory):
     env = ros_test_env()
     tmp = tmp_path_factory.mktemp("mode_switcher")
     ns_range, ns_fallback = unique_namespace("mode"), unique_namespace("mode_fallback")
-    common = {"scenario": "ramp_then_wall", "diagnostics_period": 0.1}
+    common = {"scenario": "ramp_then_wall", "diagnostics_period": 0.1, "use_sim_time": True}
     procs = [NodeProcess("huhr_cpg.mode_switcher_node", tmp / f"{n}.log", ns, common, env)
              for n, ns in (("range", ns_range), ("fallback", ns_fallback))]
     graph = Graph("mode_switcher_test")

@@ -424,7 +424,7 @@ def _start_realtime(b: Bench, graph: Any, clients: dict[str, Any], diags: dict[s
         raise BenchError(f"realtime: the bridge did not come up (see {logs / 'sim_bridge.log'})")
     for spec in CONTROLLERS:
         procs[spec.name] = NodeProcess(spec.module, logs / f"{spec.name}.log", BENCH_NAMESPACE,
-                                       {**common, "diagnostics_period": DIAGNOSTICS_PERIOD_S}, b.env)
+                                       {**common, "use_sim_time": True, "diagnostics_period": DIAGNOSTICS_PERIOD_S}, b.env)
     dead = lambda: [n for n, p in procs.items() if not p.running()]  # noqa: E731
     if not graph.spin_until(lambda: _realtime_ready(graph, diags, BENCH_NAMESPACE) or bool(dead()), START_TIMEOUT):
         raise BenchError(f"realtime: the stack did not connect within {START_TIMEOUT:.0f} s (see {logs})")

@@ -15,7 +15,11 @@ time less the time inside ``publish``: the node's own compute, without the middl
 node's own compute, without the middleware and without the waits for a core) and
 ``last_problem``, and the graph as this node sees it: ``publishers_<topic>`` for each of its
 subscriptions and ``subscribers_<topic>`` for each of its publishers (a launcher can wait on
-these until every input and output is matched).
+these until every input and output is matched), and for each subscription the publishers whose QoS
+does not match it (rclpy's incompatible-QoS event): ``incompatible_qos_<topic>`` (how many were
+seen) and ``incompatible_qos_policy_<topic>`` (the last policy that did not match, e.g.
+RELIABILITY; empty before any); a new one makes the next report WARN. ``<topic>`` is the name
+the node subscribes with, without a leading slash (``imu``, ``clock``).
 """
 
 from __future__ import annotations
@@ -106,6 +110,7 @@ class Diagnostics:
         """Node-specific values (the cpg node's current desired_yaw)."""
         self._subscriptions: dict[str, Any] = {}
         self._publishers: dict[str, Any] = {}
+        self._incompatible: dict[str, tuple[int, str]] = {}
         self._bad_reported = 0
         self._next_log = 0.0
         self._pub = node.create_publisher(DiagnosticArray, "/diagnostics", qos.DIAGNOSTICS)
@@ -115,13 +120,24 @@ class Diagnostics:
         """Report the peers of a subscription (publishers_<topic>) or publisher (subscribers_<topic>)."""
         if hasattr(endpoint, "get_publisher_count"):
             self._subscriptions[topic] = endpoint
+            self.watch_qos(topic)
         else:
             self._publishers[topic] = endpoint
+
+    def watch_qos(self, topic: str) -> None:
+        """Report the incompatible publishers of a subscription to ``topic`` (0 until one comes)."""
+        self._incompatible.setdefault(topic.lstrip("/"), (0, ""))
 
     def reject(self, name: str, reason: str) -> None:
         """Count a rejected input and log it (throttled)."""
         self.rejected[name] = self.rejected.get(name, 0) + 1
         self.problem(f"rejected {name}: {reason}")
+
+    def incompatible_qos(self, topic: str, total: int, policy: str) -> None:
+        """rclpy's incompatible-QoS event of the subscription to ``topic``: ``total`` publishers so far,
+        the last on ``policy`` (the node logs it)."""
+        self._incompatible[topic.lstrip("/")] = (int(total), policy)
+        self.last_problem = f"incompatible QoS on {topic}: {policy}"
 
     def nonfinite(self, what: str) -> None:
         """Count a computed output that was withheld (non-finite or out of its limits)."""
@@ -152,7 +168,8 @@ class Diagnostics:
 
     def bad_total(self) -> int:
         dropped = sum(s.dropped for s in self.join_stats)
-        return sum(self.rejected.values()) + self.nonfinite_outputs + dropped
+        incompatible = sum(n for n, _ in self._incompatible.values())
+        return sum(self.rejected.values()) + self.nonfinite_outputs + dropped + incompatible
 
     def timing(self) -> dict[str, float]:
         """compute_*, cpu_*, compute_only_* and cpu_only_* percentiles (µs) over the window ({} before a step)."""
@@ -188,6 +205,9 @@ class Diagnostics:
         out.update(self.extra)
         out.update({f"publishers_{t}": sub.get_publisher_count() for t, sub in self._subscriptions.items()})
         out.update({f"subscribers_{t}": pub.get_subscription_count() for t, pub in self._publishers.items()})
+        for t, (n, policy) in self._incompatible.items():
+            out[f"incompatible_qos_{t}"] = n
+            out[f"incompatible_qos_policy_{t}"] = policy
         out["last_problem"] = self.last_problem
         return out
 

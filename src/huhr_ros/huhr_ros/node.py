@@ -3,17 +3,30 @@
 A ``ControllerNode``:
 - lives in namespace ``/huhr`` unless remapped (``-r __ns:=/robot2``), like the sim bridge, so
   the relative topic names meet;
-- runs on sim time: ``use_sim_time`` defaults to true (an explicit ``-p use_sim_time:=false``
-  is kept). The computation uses only the inputs' header stamps, never the node's clock;
+- computes from the inputs' header stamps only, never from the node's clock. ``use_sim_time``
+  is an ordinary parameter, false by default (a robot has no ``/clock``); whatever launches the
+  nodes for a simulated run sets it true (huhr_ros.processes.controller_params). It is read at
+  start: it picks the watchdog's ticks (below), and a later set is refused;
 - declares the robot parameters (``huhr_ros.params.RobotParameters``) and the join parameters
   ``stamp_tolerance``, ``join_timeout`` and ``diagnostics_period``;
 - reports on /diagnostics (``huhr_ros.diagnostics``);
 - watches its inputs (``huhr_ros.watchdog``): a step at which a watched input has been silent
-  for more than ``safety.watchdog_timeout`` of sim time gets the node's safe output
+  for more than ``safety.watchdog_timeout`` of robot time gets the node's safe output
   (:meth:`ControllerNode.safe_step`) instead of the normal one, and /diagnostics goes to ERROR.
-  The node subscribes to ``/clock`` for this: a tick at t acts for step t even when the node's
-  primary input is the silent one (``safe_on_tick``), and gives up on pending steps older than
-  the timeout (an upstream node died). A node publishes at most one output per stamp.
+  A tick at t acts for step t even when the node's primary input is the silent one
+  (``safe_on_tick``), and gives up on pending steps older than the timeout (an upstream node
+  died). On sim time the ticks are the ``/clock`` messages. On wall time a steady timer ticks
+  every ``control.period`` at the robot time estimated from the driver's stamps
+  (``huhr_ros.watchdog.RobotClock``: the newest stamp of the join's primary input plus the steady
+  time since it arrived), so that the safe output follows within ``safety.watchdog_timeout`` and
+  one period of the last sample, whatever the offset between the driver's clock and this
+  machine's. A node publishes at most one output per stamp;
+- takes each sensor input (:data:`SENSOR_INPUTS`) reliable (the default: lockstep needs it) or
+  best effort (a driver on ``qos_profile_sensor_data``), by the parameter ``<input>_reliability``
+  or rclpy's QoS overrides (``-p qos_overrides./huhr/imu.subscription.reliability:=best_effort``,
+  which win over the parameter). A publisher whose QoS does not match one of its subscriptions
+  (a best-effort publisher on a reliable input) is logged as a warning naming the topic and the
+  policy, and counted on /diagnostics (``incompatible_qos_<topic>``, ``incompatible_qos_policy_<topic>``).
 
 ``run(NodeClass)`` is the body of each node's ``main``: exit 0 on shutdown (SIGINT/SIGTERM),
 2 with one log line naming the file or parameter, the key and the rule when the configuration is
@@ -30,28 +43,43 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
 import rclpy
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import ReliabilityPolicy, qos_policy_name_from_kind
+from rclpy.qos_overriding_options import QoSOverridingOptions
 
-from huhr_core.errors import HuhrError
+from huhr_core.errors import HuhrError, ParameterError
 from huhr_core.params import Params
 from huhr_ros import qos
 from huhr_ros.diagnostics import Diagnostics
 from huhr_ros.executors import make_executor, spin
-from huhr_ros.msgs import ABSURD_VELOCITY_FACTOR, cdr_stamp_ns, joint_reading, set_stamp, stamp_ns
+from huhr_ros.msgs import cdr_stamp_ns, set_stamp, stamp_ns
 from huhr_ros.params import RobotParameters, declare_node_parameter
 from huhr_ros.sync import Joined, StampJoin
-from huhr_ros.watchdog import Watchdog
+from huhr_ros.watchdog import RobotClock, Watchdog
 
 DEFAULT_NAMESPACE = "/huhr"
 DEFAULT_TOLERANCE_S = 0.01
 DEFAULT_JOIN_TIMEOUT_S = 1.0
 DEFAULT_DIAGNOSTICS_PERIOD_S = 1.0
 FUTURE_TOLERANCE_NS = 1_000_000_000
-"""An input stamped more than this ahead of the node's (sim) clock is rejected; not checked
-before the clock has started (no /clock yet)."""
+"""An input stamped more than this ahead of the robot time is rejected ("from the future": it
+would become the newest stamp and stall the join). The robot time is the node's clock on sim
+time (``/clock``; not checked before it has started). On wall time it is the robot time that
+``huhr_ros.watchdog.RobotClock`` estimates from the driver's own stamps, not this machine's
+clock: the driver's clock need not be synchronised with the controllers' (a driver that stamps
+with its own time since boot is valid), and the inputs of one join share the driver's clock
+anyway. Not checked before the first sample of the primary input, nor for the primary input
+after it has had no accepted sample for ``safety.watchdog_timeout`` (a driver that restarted
+with its clock ahead is followed)."""
+SENSOR_INPUTS = ("imu", "joint_states", "wall_distance")
+"""The driver's topics: each is subscribed reliable or best effort, set per input."""
+RELIABILITIES = {"reliable": ReliabilityPolicy.RELIABLE, "best_effort": ReliabilityPolicy.BEST_EFFORT}
 
 COMMON_PARAMETERS = """\
   params_file (string, read-only): the robot parameter file; default huhr_core.params.default_params_file()
@@ -62,7 +90,14 @@ COMMON_PARAMETERS = """\
                 when no exactly stamped one comes.
   join_timeout (double, s, read-only, default 1.0): wall seconds to wait for the exactly stamped inputs.
   diagnostics_period (double, s, read-only, default 1.0): wall seconds between /diagnostics reports.
-  use_sim_time (bool, default true)."""
+  use_sim_time (bool, read at start, default false): true on a simulated run (/clock: huhr run, the
+                replays); false on a robot: the watchdog ticks on a steady timer at the robot time
+                estimated from the driver's stamps.
+  imu_reliability, joint_states_reliability, wall_distance_reliability (string, read-only, default
+                reliable): reliable or best_effort, the QoS reliability of that sensor input's
+                subscription (best_effort for a driver on qos_profile_sensor_data; a best-effort
+                subscription also matches a reliable publisher). rclpy's
+                qos_overrides.<topic>.subscription.reliability, if given, wins."""
 
 
 class ControllerNode(Node, metaclass=ABCMeta):
@@ -77,8 +112,9 @@ class ControllerNode(Node, metaclass=ABCMeta):
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault("namespace", DEFAULT_NAMESPACE)
         super().__init__(self.node_name, **kwargs)
-        if "use_sim_time" not in getattr(self, "_parameter_overrides", {}):  # rclpy's overrides
-            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self.use_sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.robot_clock: RobotClock | None = None
+        """On wall time: the robot time estimated from the primary input's stamps (the ticks, the stamp check)."""
         self.robot: RobotParameters | None = None
         self.diag: Diagnostics | None = None
         self._joins: list[StampJoin] = []
@@ -114,6 +150,8 @@ class ControllerNode(Node, metaclass=ABCMeta):
         def changed(params: Params) -> None:
             if self.watchdog is not None:  # safety.watchdog_timeout may be set while running
                 self.watchdog.timeout_ns = round(params.safety.watchdog_timeout * 1e9)
+            if self.robot_clock is not None:
+                self.robot_clock.stale_s = params.safety.watchdog_timeout
             if on_params is not None:
                 on_params(params)
 
@@ -129,16 +167,33 @@ class ControllerNode(Node, metaclass=ABCMeta):
             self, "diagnostics_period", DEFAULT_DIAGNOSTICS_PERIOD_S, "wall seconds between /diagnostics reports", unit="s",
             lo=0.01, hi=3600.0))
         self.diag = Diagnostics(self, inputs, period)
+        if not self.use_sim_time:
+            self.robot_clock = RobotClock(self.params.safety.watchdog_timeout)
+        self.add_on_set_parameters_callback(self._refuse_use_sim_time)
+
+    def _refuse_use_sim_time(self, params: list[Parameter]) -> SetParametersResult:
+        """use_sim_time is read at start (it picks the watchdog's ticks): a change is refused."""
+        for p in params:
+            if p.name == "use_sim_time" and bool(p.value) != self.use_sim_time:
+                return SetParametersResult(successful=False, reason="use_sim_time is read at start (it picks the watchdog's "
+                                           "ticks: /clock or the steady clock): restart the node to change it")
+        return SetParametersResult(successful=True)
 
     def setup_watchdog(self, watched: Sequence[str], optional: Sequence[str] = ()) -> None:
-        """Watch ``watched`` (inputs of the join, or topics of :meth:`watch_only`) on sim time;
+        """Watch ``watched`` (inputs of the join, or topics of :meth:`watch_only`) in robot time;
         ``optional`` inputs are tracked too, so that the join does not wait for them when silent,
-        but their silence is no fault (the range sensor)."""
+        but their silence is no fault (the range sensor). The ticks: /clock on sim time, else a
+        steady timer every control period (module docstring)."""
         from rosgraph_msgs.msg import Clock as ClockMsg
 
-        self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9), optional)
-        self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.INPUT, raw=True)  # only its stamp: cdr_stamp_ns
         assert self.diag is not None
+        self.watchdog = Watchdog(watched, round(self.params.safety.watchdog_timeout * 1e9), optional)
+        if self.use_sim_time:
+            self.create_subscription(ClockMsg, "/clock", self._on_clock, qos.INPUT, raw=True,  # only its stamp: cdr_stamp_ns
+                                     event_callbacks=self._events("/clock"))
+            self.diag.watch_qos("/clock")
+        else:
+            self.create_timer(self.params.control.period, self._on_wall_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.diag.extra.update({"safe_state": False, "silent_inputs": "", "safe_steps": 0, "watchdog_trips": 0})
 
     def watch_only(self, msg_type: type, topic: str, qos_profile: Any) -> Any:
@@ -148,12 +203,9 @@ class ControllerNode(Node, metaclass=ABCMeta):
         Keep-all history, as :meth:`subscribe`."""
         def seen(data: bytes) -> None:
             t = cdr_stamp_ns(data)
-            if t is not None and self._plausible(t):
+            if t is not None and self._plausible(topic, t):
                 self.watchdog.seen(topic, t)
-        sub = self.create_subscription(msg_type, topic, seen, qos.keep_all(qos_profile), raw=True)
-        assert self.diag is not None
-        self.diag.watch(topic, sub)
-        return sub
+        return self._create_input(msg_type, topic, seen, qos_profile, raw=True)
 
     def _silent(self, name: str, t: int) -> bool:
         """For the join: do not wait for ``name`` at step t if it is silent at t, or silent as of the
@@ -171,17 +223,44 @@ class ControllerNode(Node, metaclass=ABCMeta):
         pub.publish(last)
         return True
 
-    def _plausible(self, t: int) -> bool:
-        now = self.get_clock().now().nanoseconds
+    def _reference_ns(self, name: str) -> int:
+        """What a stamp of input ``name`` is checked against (FUTURE_TOLERANCE_NS); 0: not checked."""
+        if self.robot_clock is None:
+            return self.get_clock().now().nanoseconds
+        ref = self.robot_clock.reference_ns(self._is_primary(name))
+        return 0 if ref is None else max(ref, 1)
+
+    def _plausible(self, name: str, t: int) -> bool:
+        now = self._reference_ns(name)
         return not (now > 0 and t > now + FUTURE_TOLERANCE_NS)
 
+    def _is_primary(self, name: str) -> bool:
+        return any(join.primary == name for join in self._joins)
+
+    def _note_seen(self, name: str, t: int) -> None:
+        """A valid sample of input ``name`` stamped t: for the watchdog and, on wall time, the robot clock."""
+        if self.watchdog is not None and name in self.watchdog.names:
+            self.watchdog.seen(name, t)
+        if self.robot_clock is not None and self._is_primary(name):
+            self.robot_clock.seen(t)
+
     def _on_clock(self, data: bytes) -> None:
-        """A /clock tick at t (the serialised rosgraph_msgs/Clock): give up on steps that can no
-        longer complete, then act for step t if a watched input is silent."""
-        wd = self.watchdog
+        """A /clock tick (the serialised rosgraph_msgs/Clock): :meth:`_tick` at its time."""
         t = cdr_stamp_ns(data)
-        if t is None:
-            return
+        if t is not None:
+            self._tick(t)
+
+    def _on_wall_tick(self) -> None:
+        """The steady timer on wall time: :meth:`_tick` at the estimated robot time (nothing before
+        the first sample of the primary input)."""
+        t = self.robot_clock.now_ns()
+        if t is not None:
+            self._tick(t)
+
+    def _tick(self, t: int) -> None:
+        """A tick at robot time t: give up on steps that can no longer complete, then act for step
+        t if a watched input is silent."""
+        wd = self.watchdog
         if wd.tick(t):
             self._last_out_ns = -1  # sim time went back
         for join in self._joins:
@@ -215,11 +294,54 @@ class ControllerNode(Node, metaclass=ABCMeta):
     def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos_profile: Any) -> Any:
         """create_subscription with ``qos_profile``'s keep-all twin (huhr_ros.qos: a flood by another
         publisher must not push the real samples out of a keep-last history), with its publisher
-        count on /diagnostics."""
-        sub = self.create_subscription(msg_type, topic, callback, qos.keep_all(qos_profile))
+        count and incompatible publishers on /diagnostics. A sensor input (:data:`SENSOR_INPUTS`)
+        takes its reliability from ``<topic>_reliability`` and rclpy's QoS overrides."""
+        return self._create_input(msg_type, topic, callback, qos_profile)
+
+    def _create_input(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos_profile: Any,
+                      raw: bool = False) -> Any:
+        profile = qos.keep_all(qos_profile)
+        overriding = None
+        if topic in SENSOR_INPUTS:
+            profile.reliability = self._sensor_reliability(topic)
+            overriding = QoSOverridingOptions.with_default_policies()
+        try:
+            sub = self.create_subscription(msg_type, topic, callback, profile, raw=raw, event_callbacks=self._events(topic),
+                                           qos_overriding_options=overriding)
+        except (RuntimeError, ValueError, AttributeError, ParameterException) as exc:  # rclpy: an override it cannot use
+            if overriding is None:
+                raise
+            text = re.sub(r"\s*\n\s*", "; ", str(exc).strip())
+            raise ParameterError(f"{self.get_fully_qualified_name()} (ROS parameters)",
+                                 f"qos_overrides.{self.resolve_topic_name(topic)}.subscription", f"must be valid QoS: {text}") from None
         assert self.diag is not None
         self.diag.watch(topic, sub)
         return sub
+
+    def _sensor_reliability(self, topic: str) -> ReliabilityPolicy:
+        """``<topic>_reliability``: reliable or best_effort (ParameterError otherwise)."""
+        name = f"{topic}_reliability"
+        value = str(declare_node_parameter(
+            self, name, "reliable", f"QoS reliability of the {topic} subscription: reliable or best_effort (best_effort also "
+            "matches a reliable publisher; rclpy's qos_overrides win)", constraints="(reliable or best_effort)"))
+        if value not in RELIABILITIES:
+            raise ParameterError(f"{self.get_fully_qualified_name()} (ROS parameters)", name,
+                                 f"must be reliable or best_effort, got {value!r}")
+        return RELIABILITIES[value]
+
+    def _events(self, topic: str) -> SubscriptionEventCallbacks:
+        """The incompatible-QoS event of a subscription to ``topic``: a warning and /diagnostics."""
+        def incompatible(event: Any) -> None:
+            policy = qos_policy_name_from_kind(event.last_policy_kind)
+            hint = ""
+            if topic in SENSOR_INPUTS and policy == "RELIABILITY":
+                hint = f" (for a best-effort publisher, set {topic}_reliability:=best_effort)"
+            self.get_logger().warning(
+                f"a publisher on {self.resolve_topic_name(topic)} offers QoS incompatible with this node's subscription: "
+                f"policy {policy}; none of its messages are received{hint}")
+            if self.diag is not None:
+                self.diag.incompatible_qos(topic, int(event.total_count), policy)
+        return SubscriptionEventCallbacks(incompatible_qos=incompatible)
 
     def advertise(self, msg_type: type, topic: str, qos_profile: Any) -> Any:
         """create_publisher, with its subscription count on /diagnostics. Its ``publish`` is timed,
@@ -234,6 +356,10 @@ class ControllerNode(Node, metaclass=ABCMeta):
         """A StampJoin with this node's tolerance and timeout, polled by a wall timer."""
         def time_reset() -> None:
             self._last_out_ns = -1
+            if self.robot_clock is not None:  # wall time: the driver's stamps went back, and no /clock tick restarts the watchdog
+                self.robot_clock.restart()
+                if self.watchdog is not None:
+                    self.watchdog.restart()
             if on_time_reset is not None:
                 on_time_reset()
 
@@ -256,11 +382,6 @@ class ControllerNode(Node, metaclass=ABCMeta):
         """A step resolved by the timer: computed as from a callback."""
         self._compute([joined])
 
-    def read_joints(self, msg: Any) -> tuple[object, str]:
-        """A sensor_msgs/JointState as msgs.joint_reading, with the absurd-velocity bound of the
-        parameter file: the joint_states reader of every node that takes the encoders."""
-        return joint_reading(msg, max_velocity=ABSURD_VELOCITY_FACTOR * self.params.hip_motor.velocity_limit)
-
     def input(self, name: str, convert: Callable[[Any], tuple[Any, str]]) -> Callable[[Any], None]:
         """Subscription callback for input ``name`` of ``self.join``: checks the message with
         ``convert`` (value, reason) and its stamp (not from the future), counts a rejection on
@@ -269,17 +390,17 @@ class ControllerNode(Node, metaclass=ABCMeta):
 
         def callback(msg: Any) -> None:
             t = stamp_ns(msg.header.stamp)
-            if not self._plausible(t):  # it would become the newest stamp and stall the join
-                now = self.get_clock().now().nanoseconds
-                self.diag.reject(name, f"stamp {t / 1e9:.9g} s is {(t - now) / 1e9:.3g} s ahead of the clock (from the future)")
+            if not self._plausible(name, t):  # it would become the newest stamp and stall the join
+                now = self._reference_ns(name)
+                clock = "the clock" if self.robot_clock is None else "the robot time estimated from the inputs"
+                self.diag.reject(name, f"stamp {t / 1e9:.9g} s is {(t - now) / 1e9:.3g} s ahead of {clock} (from the future)")
                 return
             value, reason = convert(msg)
             if value is None:
                 self.diag.reject(name, reason)
                 self._compute(self.join.reject(name, t))
             else:
-                if self.watchdog is not None and name in self.watchdog.names:
-                    self.watchdog.seen(name, t)
+                self._note_seen(name, t)
                 self._compute(self.join.add(name, t, value))
 
         return callback

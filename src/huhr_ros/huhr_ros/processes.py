@@ -160,9 +160,10 @@ class DiagnosticsWatch:
 
 
 def controller_params(params: Mapping[str, Any]) -> dict[str, Any]:
-    """The parameters a launcher gives every controller node: ``params`` over JOIN_TIMEOUT_S and
-    DIAGNOSTICS_PERIOD_S."""
-    return {"join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": DIAGNOSTICS_PERIOD_S, **params}
+    """The parameters a launcher gives every controller node of a simulated run: ``params`` over
+    ``use_sim_time`` true (the sim bridge's or the bag's /clock is the run's clock), JOIN_TIMEOUT_S
+    and DIAGNOSTICS_PERIOD_S."""
+    return {"use_sim_time": True, "join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": DIAGNOSTICS_PERIOD_S, **params}
 
 
 def start_controllers(logs: Path, namespace: str, params: Mapping[str, Any], env: Mapping[str, str]) -> dict[str, NodeProcess]:

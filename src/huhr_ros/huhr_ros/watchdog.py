@@ -1,4 +1,4 @@
-"""The input watchdog of a controller node: which inputs are silent at a step, in sim time.
+"""The input watchdog of a controller node: which inputs are silent at a step, in robot time.
 
 An input is *silent at step t* when no sample of it stamped in [t - timeout, t) has arrived
 (``safety.watchdog_timeout``, default 0.1 s). Only samples stamped before t count, so the answer
@@ -7,16 +7,21 @@ first: a node that decides step t from :meth:`Watchdog.silent_at` decides it the
 run and in its replay. An input never seen is not judged (the rig may have no such source, and a
 node that never got its primary input computes nothing anyway); once seen, its silence counts.
 
-The node asks at every step it computes, and at every ``/clock`` tick (to act for a step whose
-primary input is the one that went silent). A step at which any watched input is silent gets the
-node's safe output (huhr_ros.node); :meth:`note` follows the transitions for logs and
-/diagnostics. Pure Python, no ROS.
+The node asks at every step it computes, and at every tick (to act for a step whose primary
+input is the one that went silent). A step at which any watched input is silent gets the node's
+safe output (huhr_ros.node); :meth:`note` follows the transitions for logs and /diagnostics.
+
+The ticks: on sim time each ``/clock`` message is one. On wall time (``use_sim_time`` false: a
+real driver, no ``/clock``) a steady timer ticks every control period at the robot time that
+:class:`RobotClock` estimates from the driver's own stamps, so the watchdog works whatever the
+offset between the driver's clock and this machine's. Pure Python, no ROS.
 """
 
 from __future__ import annotations
 
+import time
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 KEEP = 8
@@ -74,8 +79,9 @@ class Watchdog:
         self._latest_ns = None
 
     def tick(self, t_ns: int) -> bool:
-        """A /clock tick: time goes on even when no input comes. True when sim time went back
-        (to 0, or by more than 1 s: a reset) and the watchdog started over."""
+        """A tick (a /clock message, or the wall-time timer at the estimated robot time): time goes
+        on even when no input comes. True when the time went back (to 0, or by more than 1 s: a
+        reset) and the watchdog started over."""
         back = self._latest_ns is not None and (t_ns < self._latest_ns - RESET_NS or (t_ns == 0 and self._latest_ns > 0))
         if back:
             self.restart()
@@ -111,3 +117,50 @@ class Watchdog:
             self.trips += 1
         self.silent = silent
         return change
+
+
+class RobotClock:
+    """The robot's time on this machine, for a node on wall time: the newest stamp of the anchor
+    input (the join's primary, a sensor of the driver) plus the steady seconds elapsed since that
+    sample arrived. Its stamps are the driver's clock, this machine's steady clock only measures
+    the time since; so the estimate works whatever the offset between the two clocks (ROS does
+    not require them to agree), and it lags the driver's clock by the transport latency of the
+    anchor sample (milliseconds). The stamp plausibility check of the node compares with it
+    (:meth:`reference_ns`).
+
+    A time reset of the join (the driver's stamps went back: it restarted) re-anchors on the
+    latest sample (:meth:`restart`); a driver whose stamps jumped ahead is followed once its
+    anchor input has had no accepted sample for ``stale_s`` (its samples are then unchecked).
+    """
+
+    def __init__(self, stale_s: float, clock: Callable[[], float] = time.monotonic) -> None:
+        self.stale_s = float(stale_s)
+        self.clock = clock
+        self._anchor: tuple[int, float] | None = None
+        self._last: tuple[int, float] | None = None
+
+    def seen(self, t_ns: int) -> None:
+        """An accepted sample of the anchor input stamped ``t_ns``, arrived now."""
+        now = self.clock()
+        self._last = (int(t_ns), now)
+        if self._anchor is None or t_ns >= self._anchor[0]:
+            self._anchor = self._last
+
+    def restart(self) -> None:
+        """The driver's time went back: anchor on the latest sample (the new timeline's)."""
+        self._anchor = self._last
+
+    def now_ns(self) -> int | None:
+        """The estimated robot time now (ns); None before the first anchor sample."""
+        if self._anchor is None:
+            return None
+        t, arrived = self._anchor
+        return t + round((self.clock() - arrived) * 1e9)
+
+    def reference_ns(self, anchor_input: bool) -> int | None:
+        """What a stamp of an input is checked against (None: not checked): the estimate, except
+        before the first anchor sample and, for the anchor input itself, once it has had no
+        accepted sample for more than ``stale_s`` (the driver's clock may have jumped ahead)."""
+        if self._last is None or (anchor_input and self.clock() - self._last[1] > self.stale_s):
+            return None
+        return self.now_ns()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from huhr_ros.sync import StampJoin
-from huhr_ros.watchdog import Watchdog
+from huhr_ros.watchdog import RobotClock, Watchdog
 
 MS = 1_000_000
 TIMEOUT = 100 * MS
@@ -118,3 +118,45 @@ def test_expire_gives_up_on_steps_that_cannot_complete() -> None:
     assert j.add("b", 38 * MS, "B") == []  # within the tolerance of 40 ms, but the exact one may still come
     [step] = j.expire_older_than(50 * MS)
     assert step.stamp_ns == 40 * MS and step.values["b"] == "B" and not step.exact
+
+
+class _Steady:
+    """A steady clock the test moves (seconds)."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_robot_clock_is_the_newest_primary_stamp_plus_the_steady_time_since() -> None:
+    steady = _Steady()
+    rc = RobotClock(stale_s=0.1, clock=steady)
+    assert rc.now_ns() is None and rc.reference_ns(True) is None  # nothing before the first sample
+    offset = 5_000_000 * MS  # the driver's clock: 5,000 s from anything on this machine
+    for k in range(5):
+        rc.seen(offset + 20 * MS * k)
+        steady.now += 0.020
+    assert rc.now_ns() == offset + 100 * MS  # 80 ms stamp, arrived 20 ms ago
+    rc.seen(offset + 70 * MS)  # a late one does not move it back
+    assert rc.now_ns() == offset + 100 * MS
+    steady.now += 0.5  # silence: the estimate goes on with the steady clock
+    assert rc.now_ns() == offset + 600 * MS
+
+
+def test_robot_clock_reference_and_restart() -> None:
+    steady = _Steady()
+    rc = RobotClock(stale_s=0.1, clock=steady)
+    rc.seen(10_000 * MS)
+    steady.now += 0.05
+    assert rc.reference_ns(True) == rc.reference_ns(False) == 10_050 * MS
+    steady.now += 0.06  # the primary silent for more than stale_s: its next sample is not checked
+    assert rc.reference_ns(True) is None and rc.reference_ns(False) == 10_110 * MS
+    rc.seen(90_000 * MS)  # the driver's clock jumped ahead: followed
+    assert rc.now_ns() == 90_000 * MS
+    rc.seen(2_000 * MS)  # then back (the driver restarted): the join resets and the node restarts the clock
+    assert rc.now_ns() == 90_000 * MS
+    rc.restart()
+    steady.now += 0.01
+    assert rc.now_ns() == 2_010 * MS
