@@ -42,6 +42,16 @@ at the next step (huhr_core.silence): in lockstep the bridge waits, at most ``AC
 every reader has acknowledged that sample before it sends the next ``/clock`` tick, so that the
 outcome does not depend on how DDS orders two topics.
 
+Driver emulation (:mod:`huhr_sim_bridge.emulation`, all off by default): ``sensor_reliability``
+best_effort publishes the sensors with rclpy's sensor-data QoS; in realtime mode, ``stamp_clock``
+wall stamps them with the system clock (no ``/clock``), ``joint_stamp_offset_min``/``_max`` stamp
+and publish joint_states a few ms after the imu, and ``drop_rate`` drops sensor messages. The
+driver mapping parameters (huhr_ros.mapping: ``joint_names``, ``joint_offsets``, ``joint_signs``,
+``imu_rotation``, ``imu_frame_id``) make it publish joint_states and imu as a driver with other
+names, zeros, directions and IMU mounting would; the default mapping is the sim's own. The
+commands stay in the paper's convention: ``hip_efforts`` is applied as it comes (a real driver with
+signs other than +1 turns it into its motors' convention: effort_i = joint_signs[i] * tau_i).
+
 Latency. For each step the bridge notes the wall time (``time.monotonic_ns``) just before it
 publishes ``imu`` (then ``joint_states``), and the time its callback receives the first valid
 ``hip_efforts`` and ``thrust`` stamped t_k: the sensor-to-command latency of the controller,
@@ -70,6 +80,7 @@ from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, Range
 from std_srvs.srv import Trigger
@@ -79,7 +90,11 @@ from huhr_core.silence import ends_silence
 from huhr_msgs.msg import HipEfforts, LegContacts, ThrusterCommand
 from huhr_ros import qos
 from huhr_ros.executors import make_executor
+from huhr_ros.mapping import DEFAULT_MAPPING, declare_driver_mapping
+from huhr_ros.mapping import describe as describe_mapping
 from huhr_sim_bridge import convert
+from huhr_sim_bridge.emulation import NOTHING, SENSOR_TOPICS, Emulation, SensorDraws, StepDraw
+from huhr_sim_bridge.emulation import check as check_emulation
 from huhr_sim_bridge.hold import CommandHold
 
 NODE_NAME = "sim_bridge"
@@ -103,6 +118,9 @@ QOS_PUBLISH = qos.CONTROL
 """Sensors, evaluation topics, /clock and /diagnostics: reliable, volatile, keep last
 huhr_ros.qos.WRITER_DEPTH (a reader that lags, such as the supervisor on a loaded machine, loses
 nothing)."""
+QOS_SENSOR_DATA = qos_profile_sensor_data
+"""The sensors with ``sensor_reliability`` best_effort: rclpy's sensor-data profile (best effort,
+volatile, keep last 5), what a driver usually publishes with."""
 QOS_COMMANDS = qos.INPUT
 """The subscriptions to the commands: the same, keep all. A keep-last history is shared by every
 publisher of a topic: a second process flooding ``thrust`` can push the allocator's command for
@@ -130,6 +148,7 @@ class BridgeConfig:
     min_step_wall: float = 0.0
     pause_at: float = -1.0
     plant: str = "nominal"
+    emulation: Emulation = Emulation()
 
 
 def _float_range(lo: float, hi: float) -> list[FloatingPointRange]:
@@ -236,6 +255,39 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
             d(ParameterType.PARAMETER_BOOL, "publish /clock; with several bridges in one ROS domain let only one publish it"),
             "must be true or false", "",
         ),
+        # driver emulation (huhr_sim_bridge.emulation): all off by default
+        "sensor_reliability": (
+            "reliable",
+            d(ParameterType.PARAMETER_STRING, "QoS reliability of imu, joint_states and wall_distance: reliable, or best_effort "
+              "(rclpy's qos_profile_sensor_data, as a driver usually publishes)", additional_constraints="one of: reliable, best_effort"),
+            "must be a string, 'reliable' or 'best_effort'", "",
+        ),
+        "stamp_clock": (
+            "sim",
+            d(ParameterType.PARAMETER_STRING, "the clock the sensors are stamped with: sim (t_k = k * period), or wall (the system "
+              "clock when each is taken; realtime mode at real_time_factor 1, publish_clock false)",
+              additional_constraints="one of: sim, wall"),
+            "must be a string, 'sim' or 'wall'", "",
+        ),
+        "joint_stamp_offset_min": (
+            0.0,
+            d(ParameterType.PARAMETER_DOUBLE, "s: joint_states is stamped and published this much at least after the step's imu "
+              "(realtime mode)", floating_point_range=_float_range(0.0, 1.0)),
+            "must be a float in s (write 0.002, not 1)", "must lie in [0, 1] s",
+        ),
+        "joint_stamp_offset_max": (
+            0.0,
+            d(ParameterType.PARAMETER_DOUBLE, "s: joint_states is stamped and published this much at most after the step's imu; "
+              "the offset is drawn per step uniformly in [joint_stamp_offset_min, joint_stamp_offset_max] (seeded by seed), "
+              "below the control period", floating_point_range=_float_range(0.0, 1.0)),
+            "must be a float in s (write 0.008, not 1)", "must lie in [0, 1] s",
+        ),
+        "drop_rate": (
+            0.0,
+            d(ParameterType.PARAMETER_DOUBLE, "probability that a sensor message is dropped, per topic and step (seeded by seed; "
+              "realtime mode)", floating_point_range=_float_range(0.0, 1.0)),
+            "must be a float (write 0.01, not 1)", "must lie in [0, 1]",
+        ),
     }
     for name in RUNTIME_PARAMETERS:
         table[name][1].read_only = False
@@ -285,7 +337,23 @@ def declare_and_read(node: Node) -> BridgeConfig:
         min_step_wall=float(values["min_step_wall"]),
         pause_at=float(values["pause_at"]),
         plant=str(values["plant"]),
+        emulation=Emulation(
+            sensor_reliability=str(values["sensor_reliability"]),
+            stamp_clock=str(values["stamp_clock"]),
+            joint_stamp_offset_min=float(values["joint_stamp_offset_min"]),
+            joint_stamp_offset_max=float(values["joint_stamp_offset_max"]),
+            drop_rate=float(values["drop_rate"]),
+        ),
     )
+
+
+def _emulation_text(e: Emulation) -> str:
+    parts = [f"sensors {e.sensor_reliability}", f"stamps {e.stamp_clock}"]
+    if e.joint_stamp_offset_max > 0:
+        parts.append(f"joint_states {e.joint_stamp_offset_min * 1e3:g}-{e.joint_stamp_offset_max * 1e3:g} ms after imu")
+    if e.drop_rate > 0:
+        parts.append(f"drop rate {e.drop_rate:g}")
+    return ", ".join(parts)
 
 
 def _override_text(node: Node, name: str) -> str:
@@ -346,6 +414,9 @@ class SimBridge(Node):
         self._last_diag_wall = 0.0
         self._diag_bad_seen = 0
         self._next_reject_log = 0.0
+        self._deferred: tuple[float, JointState] | None = None
+        """joint_states of the current step, to publish at a monotonic time (joint_stamp_offset_*)."""
+        self._wall_stamps = False
 
     # --- setup ---
 
@@ -377,12 +448,23 @@ class SimBridge(Node):
             self._period_ns = convert.period_ns(self.sim.control_period)
         except ValueError as exc:
             raise ParameterError(params.source, "control.period", str(exc)) from None
+        emulation = cfg.emulation
+        broken = check_emulation(emulation, mode=cfg.mode, publish_clock=cfg.publish_clock, real_time_factor=cfg.real_time_factor,
+                                 period_s=self._period_ns / 1e9)
+        if broken is not None:
+            raise ParameterError(f"{self.get_fully_qualified_name()} (ROS parameters)", *broken)
+        self._draws = SensorDraws(emulation, cfg.seed)
+        self._wall_stamps = emulation.stamp_clock == "wall"
+        self._emulated_drops = dict.fromkeys(SENSOR_TOPICS, 0)
+        self.mapping = declare_driver_mapping(self)
+        self._mapped = self.mapping != DEFAULT_MAPPING
 
         q = QOS_PUBLISH
+        q_sensors = QOS_SENSOR_DATA if emulation.sensor_reliability == "best_effort" else q
         self._pub_clock = self.create_publisher(Clock, "/clock", q) if cfg.publish_clock else None
-        self._pub_imu = self.create_publisher(Imu, "imu", q)
-        self._pub_joints = self.create_publisher(JointState, "joint_states", q)
-        self._pub_range = self.create_publisher(Range, "wall_distance", q)
+        self._pub_imu = self.create_publisher(Imu, "imu", q_sensors)
+        self._pub_joints = self.create_publisher(JointState, "joint_states", q_sensors)
+        self._pub_range = self.create_publisher(Range, "wall_distance", q_sensors)
         self._pub_truth = self.create_publisher(Odometry, "sim/ground_truth", q)
         self._pub_contacts = self.create_publisher(LegContacts, "sim/leg_contacts", q)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", q)
@@ -398,6 +480,8 @@ class SimBridge(Node):
             f"params {params.source}"
             + (f", real-time factor {cfg.real_time_factor:g}" if cfg.mode == "realtime" else f", timeout {cfg.lockstep_timeout:g} s")
             + (f", duration {cfg.duration:g} s" if cfg.duration > 0 else "")
+            + (f"; driver emulation {_emulation_text(emulation)}" if emulation.active else "")
+            + (f"; driver mapping: {describe_mapping(self.mapping)}" if self._mapped else "")
         )
 
     def _on_set_parameters(self, params: list[Any]) -> Any:
@@ -500,6 +584,8 @@ class SimBridge(Node):
         self.sim.apply_disturbance(np.zeros(3), np.zeros(3))
         self._k = 0
         self._in_flight.clear()  # the stamps start over
+        self._draws.reset()
+        self._deferred = None
         self._pending_efforts = self._pending_thrust = None
         self._held_efforts = np.zeros(convert.N_LEGS)
         self._held_thrust = np.zeros(convert.N_THRUSTERS)
@@ -529,27 +615,59 @@ class SimBridge(Node):
     # --- step path ---
 
     def _publish_sensors(self) -> None:
-        stamp = convert.time_from_ns(self.t_ns)
-        sim = self.sim
+        """Publish step k: /clock, the sensors and the evaluation topics, stamped t_k (with
+        ``stamp_clock`` wall: the system clock now). joint_states goes out ``joint_offset_ns``
+        after the imu (the emulation's draw), stamped so: at once when that is 0, else from the
+        realtime loop (_flush_deferred)."""
+        sim, draw = self.sim, self._draws.next()
+        stamp_ns = time.time_ns() if self._wall_stamps else self.t_ns
+        stamp = convert.time_from_ns(stamp_ns)
         if self._pub_clock is not None:
-            self._pub_clock.publish(convert.clock_msg(stamp))
-        t = self.t_ns / 1e9
-        faults = self.scenario.faults
-        imu = convert.imu_msg(sim.imu(), stamp)
-        self._note_publish()
-        if not (faults and self.scenario.dropped("imu", t)):
+            self._pub_clock.publish(convert.clock_msg(convert.time_from_ns(self.t_ns)))
+        imu = self._imu_msg(sim.imu(), stamp)
+        joint_stamp_ns = stamp_ns + draw.joint_offset_ns
+        self._note_publish(stamp_ns, joint_stamp_ns)
+        if self._keep("imu", draw):
             self._publish_sample("imu", self._pub_imu, imu)
-        if not (faults and self.scenario.dropped("joint_states", t)):
-            joints = convert.joint_state_msg(sim.joints(), stamp, effort=self._applied_efforts)
-            self._publish_sample("joint_states", self._pub_joints, joints)
+        joints = self._joint_msg(sim.joints(), convert.time_from_ns(joint_stamp_ns) if draw.joint_offset_ns else stamp)
+        if self._keep("joint_states", draw):
+            if draw.joint_offset_ns:
+                self._deferred = (time.monotonic() + draw.joint_offset_ns / 1e9 / self.cfg.real_time_factor, joints)
+            else:
+                self._publish_sample("joint_states", self._pub_joints, joints)
         reading = sim.wall_distance()  # read (and its noise drawn) even when dropped: the noise stream is that of a run without it
-        if not (faults and self.scenario.dropped("wall_distance", t)):
+        if self._keep("wall_distance", draw):
             self._publish_sample("wall_distance", self._pub_range, convert.range_msg(reading, stamp))
         # evaluation only, noise-free (no draw from the noise generator): built only when someone listens
         if self._pub_truth.get_subscription_count():
             self._pub_truth.publish(convert.odometry_msg(sim.ground_truth(), stamp))
         if self._pub_contacts.get_subscription_count():
             self._pub_contacts.publish(convert.leg_contacts_msg(sim.leg_contacts(), stamp))
+
+    def _keep(self, topic: str, draw: StepDraw) -> bool:
+        """Whether step k's sample of ``topic`` goes out: neither a scenario fault nor the emulation drops it."""
+        if self.scenario.faults and self.scenario.dropped(topic, self.t_ns / 1e9):
+            return False
+        if draw is not NOTHING and topic in draw.dropped:
+            self._emulated_drops[topic] += 1
+            return False
+        return True
+
+    def _imu_msg(self, reading: Any, stamp: Any) -> Imu:
+        if self._mapped:
+            return convert.driver_imu_msg(self.mapping, reading, stamp)
+        return convert.imu_msg(reading, stamp)
+
+    def _joint_msg(self, reading: Any, stamp: Any) -> JointState:
+        if self._mapped:
+            return convert.driver_joint_state_msg(self.mapping, reading, stamp, effort=self._applied_efforts)
+        return convert.joint_state_msg(reading, stamp, effort=self._applied_efforts)
+
+    def _flush_deferred(self) -> None:
+        """Publish the joint_states sample that waits for its offset after the imu, if any."""
+        if self._deferred is not None:
+            msg, self._deferred = self._deferred[1], None
+            self._publish_sample("joint_states", self._pub_joints, msg)
 
     def _publish_sample(self, topic: str, pub: Any, msg: Any) -> None:
         """Publish one sensor sample of step t_k. In lockstep, a sample that ends a silence the
@@ -563,11 +681,12 @@ class SimBridge(Node):
                 self.get_logger().warning(f"{topic} at t = {self.t_ns / 1e9:.9g} s, back after a silence: not acknowledged "
                                           f"by every reader within {ACK_WAIT_S:g} s")
 
-    def _note_publish(self) -> None:
-        """Step k's sensors go out now: remember when, to match its commands (_note_receipt)."""
-        row: list[int | None] = [self.counters.resets, self.t_ns, time.monotonic_ns(), None, None]
-        self._in_flight[self.t_ns] = row
-        if len(self._in_flight) > LATENCY_PENDING:
+    def _note_publish(self, stamp_ns: int, joint_stamp_ns: int) -> None:
+        """Step k's sensors go out now, stamped ``stamp_ns`` (joint_states ``joint_stamp_ns``, which
+        hip_pd echoes): remember when, to match its commands by either stamp (_note_receipt)."""
+        row: list[int | None] = [self.counters.resets, stamp_ns, time.monotonic_ns(), None, None]
+        self._in_flight[stamp_ns] = self._in_flight[joint_stamp_ns] = row
+        while len(self._in_flight) > LATENCY_PENDING:
             del self._in_flight[next(iter(self._in_flight))]
         if self._latency_rows is not None:
             self._latency_rows.append(row)
@@ -691,9 +810,14 @@ class SimBridge(Node):
             "last_rejection": c.last_rejection,
             "last_timeout": c.last_timeout,
         }
+        if self.cfg.emulation.active:
+            values.update({f"emulated_drops_{topic}": n for topic, n in self._emulated_drops.items()})
+            values["stamp_clock"] = self.cfg.emulation.stamp_clock
+            values["sensor_reliability"] = self.cfg.emulation.sensor_reliability
         values.update(self.timing_summary())
+        stamp_ns = time.time_ns() if self._wall_stamps else self.t_ns
         msg = convert.diagnostics_msg(
-            convert.time_from_ns(self.t_ns), self.get_fully_qualified_name(), int.from_bytes(level, "little"), message, values
+            convert.time_from_ns(stamp_ns), self.get_fully_qualified_name(), int.from_bytes(level, "little"), message, values
         )
         self._pub_diag.publish(msg)
 
@@ -748,6 +872,7 @@ class SimBridge(Node):
             if self._pause_at_ns is not None and self.t_ns + self._period_ns >= self._pause_at_ns:
                 self._paused, self._pause_at_ns = True, None  # the last step before pause_at: hold it
             if self._paused:
+                self._flush_deferred()
                 self._publish_diagnostics()
                 executor.spin_once(timeout_sec=0.05)
                 continue
@@ -772,10 +897,14 @@ class SimBridge(Node):
                 else:
                     executor.spin_once(timeout_sec=min(deadline - now, 0.1))
             else:
-                if now < deadline:
-                    executor.spin_once(timeout_sec=deadline - now)
+                if self._deferred is not None and now >= self._deferred[0]:
+                    self._flush_deferred()
+                wake = deadline if self._deferred is None else min(deadline, self._deferred[0])
+                if now < wake:
+                    executor.spin_once(timeout_sec=wake - now)
                 else:
                     executor.spin_once(timeout_sec=0.0)
+                    self._flush_deferred()  # late (an overrun): before the next step's imu all the same
                     self._step_and_publish()
                     deadline += tick
                     if deadline < now - tick:  # more than one tick behind: do not burst to catch up
@@ -785,6 +914,12 @@ class SimBridge(Node):
         if not rclpy.ok(context=self.context):  # shut down by a signal
             self.log_summary(console=True)
             return 0
+        while self._deferred is not None and rclpy.ok(context=self.context):  # the last step's joint_states, at its time
+            wait = self._deferred[0] - time.monotonic()
+            if wait <= 0:
+                self._flush_deferred()
+            else:
+                executor.spin_once(timeout_sec=wait)
         self._publish_diagnostics(force=True)
         self.log_summary()
         linger = time.monotonic() + EXIT_LINGER_S

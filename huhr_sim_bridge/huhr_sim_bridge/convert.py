@@ -10,6 +10,11 @@ Frames are REP-103 throughout (body ``base_link``: x forward, y left, z up, orig
 of mass; world ``world``: ENU). The paper's body frame is converted in ``huhr_core.frames`` only;
 nothing here uses it.
 
+Driver mapping. :func:`driver_imu_msg` and :func:`driver_joint_state_msg` build the imu and
+joint_states that a driver with another mapping (huhr_ros.mapping: joint names, zero offsets and
+signs, the IMU's mounting rotation and frame_id) would publish for the same state; with the default
+mapping they are :func:`imu_msg` and :func:`joint_state_msg`.
+
 Time. The bridge counts control steps with an integer k and stamps step k with
 ``k * period_ns`` nanoseconds (:func:`period_ns`, :func:`time_from_ns`), so that stamps are exact
 and a controller can echo them back for the lockstep match (:func:`stamp_to_ns`).
@@ -19,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any, Sequence
 
 import numpy as np
@@ -29,6 +35,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, Range
 
 from huhr_msgs.msg import LegContacts
+from huhr_ros.mapping import DriverMapping, driver_joints, mounted_imu
 
 BASE_FRAME = "base_link"
 WORLD_FRAME = "world"
@@ -146,6 +153,31 @@ def joint_state_msg(reading: Any, stamp: Time, effort: Sequence[float] | None = 
             raise ValueError(f"joint effort has {e.size} entries for {len(names)} joints")
         msg.effort = e.tolist()
     return msg
+
+
+def driver_imu_msg(mapping: DriverMapping, reading: Any, stamp: Time) -> Imu:
+    """sensor_msgs/Imu of an IMU mounted as ``mapping`` says (huhr_ros.mapping.mounted_imu): the
+    IMU frame's orientation in world, angular velocity and specific force in the IMU frame, and
+    ``header.frame_id`` = ``mapping.imu_frame_id``. The covariances are the reading's: the gyro and
+    accelerometer noise is isotropic, so rotating it changes nothing, and the orientation noise is
+    drawn about the world axes (huhr_sim_bridge.sim), which the mounting does not move."""
+    orientation, angular_velocity, linear_acceleration = mounted_imu(
+        mapping, reading.orientation_xyzw, reading.angular_velocity, reading.linear_acceleration)
+    mounted = SimpleNamespace(
+        orientation_xyzw=orientation, angular_velocity=angular_velocity, linear_acceleration=linear_acceleration,
+        orientation_covariance=reading.orientation_covariance, angular_velocity_covariance=reading.angular_velocity_covariance,
+        linear_acceleration_covariance=reading.linear_acceleration_covariance)
+    return imu_msg(mounted, stamp, frame_id=mapping.imu_frame_id)
+
+
+def driver_joint_state_msg(mapping: DriverMapping, reading: Any, stamp: Time, effort: Sequence[float] | None = None) -> JointState:
+    """sensor_msgs/JointState of a driver with ``mapping``'s joint names, zero offsets and signs
+    (huhr_ros.mapping.driver_joints) from a JointReading in the paper's convention (hips 1..6):
+    position_i = sign_i (q_i - offset_i), velocity and the applied ``effort`` times sign_i."""
+    tau = np.zeros(len(reading.names)) if effort is None else effort
+    position, velocity, driver_effort = driver_joints(mapping, reading.position, reading.velocity, tau)
+    driver = SimpleNamespace(names=tuple(mapping.joint_names), position=position, velocity=velocity)
+    return joint_state_msg(driver, stamp, effort=None if effort is None else driver_effort)
 
 
 def range_msg(reading: Any, stamp: Time, frame_id: str = RANGE_FRAME, variance: float = 0.0) -> Range:

@@ -122,7 +122,7 @@ class Controller:
     def __init__(self, graph: Graph, ns: str, thrust=None) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
         from nav_msgs.msg import Odometry
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import Imu, JointState
         from std_srvs.srv import Trigger
@@ -132,7 +132,8 @@ class Controller:
         self.graph, self.ns = graph, ns
         self.HipEfforts, self.ThrusterCommand = HipEfforts, ThrusterCommand
         self.node = graph.rclpy.create_node("test_controller", namespace=ns, context=graph.context)
-        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        # keep all: on a loaded machine this process may lag more than 10 samples behind a bridge
+        qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
         self.thrust = np.zeros(8) if thrust is None else np.asarray(thrust, dtype=float)
         self.answer = True
         self.poison_next = False  # send a NaN HipEfforts and a NaN ThrusterCommand before the next answer
@@ -141,6 +142,7 @@ class Controller:
         self.imu_stamps: list[int] = []
         self.clock_stamps: list[int] = []
         self.truth: list[tuple[int, np.ndarray]] = []
+        self.orientation: dict[int, np.ndarray] = {}  # stamp -> base_link's true orientation (x, y, z, w)
         self.diagnostics: list = []
         self.pub_efforts = self.node.create_publisher(HipEfforts, "hip_efforts", qos)
         self.pub_thrust = self.node.create_publisher(ThrusterCommand, "thrust", qos)
@@ -175,8 +177,9 @@ class Controller:
         self.pub_thrust.publish(t)
 
     def _on_truth(self, msg) -> None:
-        p = msg.pose.pose.position
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
         self.truth.append((stamp_ns(msg.header.stamp), np.array([p.x, p.y, p.z])))
+        self.orientation[stamp_ns(msg.header.stamp)] = np.array([o.x, o.y, o.z, o.w])
 
     def _on_diag(self, msg) -> None:
         for status in msg.status:
@@ -467,11 +470,135 @@ def test_realtime_mode_runs_at_the_real_time_factor_with_the_latest_commands(ros
     assert ctl.count("lockstep_timeouts") == 0 and ctl.diag()["mode"] == "realtime"
 
 
+# --- a bridge that acts as a real driver (huhr_sim_bridge.emulation, huhr_ros.mapping) -------------
+
+HALF = math.sqrt(0.5)
+DRIVER_MAPPING = {  # another driver's names, zeros and directions, and its IMU turned 90 deg about x
+    "joint_names": ["lf", "lm", "lr", "rf", "rm", "rr"], "joint_offsets": [math.pi, 0.0, 0.5, -0.5, 1.0, 0.0],
+    "joint_signs": [-1, 1, -1, 1, -1, 1], "imu_rotation": [HALF, 0.0, 0.0, HALF], "imu_frame_id": "imu_link"}
+JITTER = {"joint_stamp_offset_min": 0.002, "joint_stamp_offset_max": 0.008}
+
+
+def _param(name: str, value) -> str:
+    text = "[" + ", ".join(str(v) for v in value) + "]" if isinstance(value, list) else str(value)
+    return f"{name}:={text}"
+
+
+class Sensors:
+    """Best-effort readers of one bridge's sensors (rclpy's sensor-data QoS, a deep history):
+    each message with its arrival on the system clock."""
+
+    def __init__(self, ctl: Controller) -> None:
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import Imu, JointState, Range
+
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.msgs: dict[str, list] = {"imu": [], "joint_states": [], "wall_distance": []}
+        for topic, msg_type in (("imu", Imu), ("joint_states", JointState), ("wall_distance", Range)):
+            ctl.node.create_subscription(msg_type, topic, lambda m, t=topic: self.msgs[t].append((time.time_ns(), m)), qos)
+
+    def stamps(self, topic: str) -> list[int]:
+        return [stamp_ns(m.header.stamp) for _, m in self.msgs[topic]]
+
+
+def _angle(a, b) -> float:
+    """Degrees between two orientations (quaternions x, y, z, w)."""
+    return math.degrees(2 * math.acos(min(1.0, abs(float(np.dot(a, b))))))
+
+
+def test_a_bridge_acts_as_a_real_driver_best_effort_jittered_dropping_and_mapped(ros_env, tmp_path) -> None:
+    """Two bridges in realtime mode, both best effort, joint_states 2-8 ms after the imu: A on sim
+    stamps, with 10 % drops and another driver's mapping; B on the system clock. What they send is
+    checked against the emulation's seeded draws (A) and against this process's clock (B)."""
+    from huhr_ros.mapping import DriverMapping, base_imu, paper_joints
+    from huhr_sim_bridge.emulation import SENSOR_TOPICS, Emulation, SensorDraws
+
+    graph = Graph()
+    ns_a, ns_b = unique_ns("drv_a"), unique_ns("drv_b")
+    ctl_a, ctl_b = Controller(graph, ns_a), Controller(graph, ns_b)
+    sensors_a, sensors_b = Sensors(ctl_a), Sensors(ctl_b)
+    common = ["mode:=realtime", "duration:=1.0", "publish_clock:=false", "sensor_reliability:=best_effort",
+              *(_param(k, v) for k, v in JITTER.items())]
+    a = Bridge(ros_env, tmp_path / "a.log", ns_a, *common, "seed:=3", "drop_rate:=0.1",
+               *(_param(k, v) for k, v in DRIVER_MAPPING.items()))
+    b = Bridge(ros_env, tmp_path / "b.log", ns_b, *common, "stamp_clock:=wall")
+    try:
+        done = graph.spin_until(lambda: a.proc.poll() is not None and b.proc.poll() is not None, 40.0)
+        assert done, f"bridges did not finish\n{a.output()}\n{b.output()}"
+        graph.spin_for(0.3)
+        assert a.proc.returncode == 0 and b.proc.returncode == 0, f"{a.output()}\n{b.output()}"
+    finally:
+        a.stop()
+        b.stop()
+        graph.close()
+    steps = 50  # 1 s of 20 ms steps: step 0 .. 50 published
+    # QoS: a reliable reader does not match a best-effort writer (the controllers' imu_reliability is for this)
+    assert ctl_a.joint_stamps == [] and ctl_a.imu_stamps == [] and ctl_b.imu_stamps == []
+    for ctl in (ctl_a, ctl_b):
+        assert int(ctl.diag()["steps"]) == steps and float(ctl.diag()["sim_time"]) == 1.0, ctl.diag()
+        assert ctl.diag()["sensor_reliability"] == "best_effort"
+
+    # A: every message is where the seeded draws put it, and nothing else is missing
+    e = Emulation(sensor_reliability="best_effort", joint_stamp_offset_min=0.002, joint_stamp_offset_max=0.008, drop_rate=0.1)
+    draws = SensorDraws(e, 3)
+    plan = [draws.next() for _ in range(steps + 1)]
+    for topic in SENSOR_TOPICS:
+        kept = {k for k, d in enumerate(plan) if topic not in d.dropped}
+        got = [s // PERIOD_NS for s in sensors_a.stamps(topic)]
+        assert set(got) <= kept and len(got) >= 0.9 * len(kept), (topic, sorted(kept - set(got)), got)
+        assert int(ctl_a.diag()[f"emulated_drops_{topic}"]) == steps + 1 - len(kept) > 0, (topic, ctl_a.diag())
+    for s in sensors_a.stamps("imu") + sensors_a.stamps("wall_distance"):
+        assert s % PERIOD_NS == 0  # sim stamps: t_k exactly
+    offsets = [(s % PERIOD_NS, plan[s // PERIOD_NS].joint_offset_ns) for s in sensors_a.stamps("joint_states")]
+    assert all(got == want for got, want in offsets), offsets
+    assert all(2_000_000 <= o <= 8_000_000 for o, _ in offsets) and np.std([o for o, _ in offsets]) > 1e6  # jittered
+    # ... and published that much later: joint_states of step k arrives after the imu of step k
+    imu_at = {stamp_ns(m.header.stamp): t for t, m in sensors_a.msgs["imu"]}
+    delays = [t - imu_at[stamp_ns(m.header.stamp) // PERIOD_NS * PERIOD_NS] for t, m in sensors_a.msgs["joint_states"]
+              if stamp_ns(m.header.stamp) // PERIOD_NS * PERIOD_NS in imu_at]
+    assert delays and np.median(delays) > 1_000_000, delays
+
+    # A's mapping: the driver's names and frame; mapped back as the controllers do, the paper's hips and base_link
+    m = DriverMapping(joint_names=tuple(DRIVER_MAPPING["joint_names"]), joint_offsets=tuple(DRIVER_MAPPING["joint_offsets"]),
+                      joint_signs=tuple(float(v) for v in DRIVER_MAPPING["joint_signs"]),
+                      imu_rotation=tuple(DRIVER_MAPPING["imu_rotation"]), imu_frame_id="imu_link")
+    _, first = min(sensors_a.msgs["joint_states"], key=lambda tm: stamp_ns(tm[1].header.stamp))
+    assert list(first.name) == DRIVER_MAPPING["joint_names"]
+    q, _, _ = paper_joints(m, first.position, first.velocity, first.effort)
+    start = np.array([math.pi, 0.0, 0.0, math.pi, math.pi, 0.0])  # tripod {1, 4, 5} at mid-stance, {2, 3, 6} at mid-swing
+    assert np.all(np.abs((q - start + math.pi) % (2 * math.pi) - math.pi) < 0.1), q
+    assert not np.allclose(first.position, q)  # the driver's own readings differ from the paper's
+    for _, msg in sensors_a.msgs["imu"]:
+        assert msg.header.frame_id == "imu_link"
+        raw = np.array([msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w])
+        acc = [msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z]
+        base_q, _, base_a = base_imu(m, raw, [0.0, 0.0, 0.0], acc)
+        truth = ctl_a.orientation.get(stamp_ns(msg.header.stamp))
+        if truth is not None:  # within the IMU's noise (1 deg RMS in yaw) of the truth; the IMU's own frame 90 deg off
+            assert _angle(base_q, truth) < 5.0 and abs(_angle(raw, truth) - 90.0) < 5.0
+        # nearly level and nearly at rest: the specific force is g up base_link's z, along the IMU's y
+        assert abs(base_a[2] - 9.81) < 0.5 and abs(acc[1] - 9.81) < 0.5, (acc, base_a)
+
+    # B: stamped with the system clock when taken, one period apart, joint_states 2-8 ms after its imu
+    imu_b = sensors_b.msgs["imu"]
+    assert len(imu_b) >= 0.9 * (steps + 1)
+    for arrived, msg in imu_b:
+        assert 0 <= arrived - stamp_ns(msg.header.stamp) < 500_000_000, (arrived, stamp_ns(msg.header.stamp))
+    stamps = np.array(sensors_b.stamps("imu"))
+    assert np.all(np.diff(stamps) > 0) and 0.75 * PERIOD_NS < np.median(np.diff(stamps)) < 1.25 * PERIOD_NS
+    pairs = [j - stamps[stamps <= j].max() for j in sensors_b.stamps("joint_states") if (stamps <= j).any()]
+    pairs = [p for p in pairs if p < PERIOD_NS]  # joint_states whose imu came
+    assert len(pairs) >= 0.9 * (steps + 1) and all(2_000_000 <= p <= 8_000_000 for p in pairs), pairs
+
+
 @pytest.mark.parametrize(
     "param, words",
     [
         ("mode:=fast", ["parameter 'mode'", "'lockstep' or 'realtime'", "'fast'"]),
         ("params_file:=/nonexistent/huhr.params.yaml", ["/nonexistent/huhr.params.yaml", "no such file"]),
+        ("stamp_clock:=wall", ["parameter 'stamp_clock'", "needs mode 'realtime'"]),
+        ("drop_rate:=1.5", ["parameter 'drop_rate'", "[0, 1]", "1.5"]),
+        ("joint_signs:=[1, 1, 1, 1, 1, 2]", ["parameter 'joint_signs'", "each 1 or -1"]),
     ],
 )
 def test_bad_parameter_is_one_line_and_exit_2(ros_env, tmp_path, param: str, words: list[str]) -> None:

@@ -220,3 +220,77 @@ def test_disturbance_must_be_finite_and_in_world() -> None:
     msg.wrench.torque.z = math.nan
     c = convert.disturbance_from_msg(msg)
     assert not c.ok and "disturbance.wrench[5]" in c.reason
+
+
+# --- driver mapping (huhr_ros.mapping) -----------------------------------------------------
+
+def _mapping():
+    from huhr_ros.mapping import DriverMapping
+
+    half = math.sqrt(0.5)  # 90 deg about x: the IMU's y axis along base_link's z, its z along base_link's -y
+    return DriverMapping(joint_names=("lf", "lm", "lr", "rf", "rm", "rr"), joint_offsets=(math.pi, 0.0, 0.5, -0.5, 1.0, 0.0),
+                         joint_signs=(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0), imu_rotation=(half, 0.0, 0.0, half), imu_frame_id="imu_link")
+
+
+def _joint_reading() -> JointReading:
+    return JointReading(tuple(f"hip_{i}" for i in range(1, 7)), np.array([math.pi, 0.0, 0.1, 3.0, 6.2, 1.5]),
+                        np.array([1.0, -2.0, 0.5, 0.0, 3.0, -0.25]))
+
+
+def test_with_the_default_mapping_the_driver_messages_are_the_sims_to_the_bit() -> None:
+    from huhr_ros.mapping import DEFAULT_MAPPING
+
+    r, effort = _joint_reading(), np.array([0.1, -0.2, 0.3, 0.0, -0.5, 1e-9])
+    assert serialize_message(convert.driver_joint_state_msg(DEFAULT_MAPPING, r, STAMP, effort=effort)) == serialize_message(
+        convert.joint_state_msg(r, STAMP, effort=effort))
+    assert serialize_message(convert.driver_imu_msg(DEFAULT_MAPPING, imu_reading(), STAMP)) == serialize_message(
+        convert.imu_msg(imu_reading(), STAMP))
+
+
+def test_a_mapped_joint_state_carries_the_drivers_names_zeros_and_directions() -> None:
+    from huhr_ros.mapping import paper_joints
+
+    m, r = _mapping(), _joint_reading()
+    effort = np.array([0.1, -0.2, 0.3, 0.0, -0.5, 2.0])
+    msg = convert.driver_joint_state_msg(m, r, STAMP, effort=effort)
+    assert list(msg.name) == list(m.joint_names) and msg.header.stamp == STAMP
+    # hip 1: sign -1, zero at pi: the paper's q = pi reads 0; hip 5: q = 6.2, sign -1, zero at 1 rad: -5.2
+    assert msg.position[0] == 0.0 and msg.position[4] == pytest.approx(-5.2, abs=1e-12)
+    assert msg.velocity[0] == -1.0 and msg.effort[0] == pytest.approx(-0.1) and msg.effort[5] == 2.0
+    # the same power in both conventions, and the controllers' mapping turns it back into the paper's
+    np.testing.assert_allclose(np.multiply(msg.velocity, msg.effort), r.velocity * effort, rtol=0, atol=1e-15)
+    q, dq, tau = paper_joints(m, msg.position, msg.velocity, msg.effort)
+    np.testing.assert_allclose(q, r.position, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(dq, r.velocity)
+    np.testing.assert_allclose(tau, effort, rtol=0, atol=1e-15)
+
+
+def test_a_mounted_imu_reports_in_its_frame_and_maps_back_to_base_link() -> None:
+    from huhr_ros.mapping import base_imu
+
+    m = _mapping()
+    level = ImuReading(orientation_xyzw=np.array([0.0, 0.0, 0.0, 1.0]), angular_velocity=np.array([0.0, 0.0, 0.3]),
+                       linear_acceleration=np.array([0.0, 0.0, 9.81]), orientation_covariance=imu_reading().orientation_covariance,
+                       angular_velocity_covariance=imu_reading().angular_velocity_covariance,
+                       linear_acceleration_covariance=imu_reading().linear_acceleration_covariance)
+    msg = convert.driver_imu_msg(m, level, STAMP)
+    assert msg.header.frame_id == "imu_link"
+    # base_link level, yawing at 0.3 rad/s, gravity's reaction up its z: the IMU, turned 90 deg about
+    # x, has its y axis along base_link's z: both show on its y axis
+    a = np.array([msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z])
+    w = np.array([msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z])
+    np.testing.assert_allclose(a, [0.0, 9.81, 0.0], atol=1e-12)
+    np.testing.assert_allclose(w, [0.0, 0.3, 0.0], atol=1e-12)
+    q = [msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w]
+    np.testing.assert_allclose(np.abs(q), [math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5)], atol=1e-12)  # the mounting itself
+    # the covariances are the reading's (isotropic noise; the orientation noise is about the world axes)
+    assert list(msg.angular_velocity_covariance) == list(level.angular_velocity_covariance)
+    assert list(msg.orientation_covariance) == list(level.orientation_covariance)
+    r = imu_reading()
+    mounted = convert.driver_imu_msg(m, r, STAMP)
+    o, wb, ab = base_imu(m, [mounted.orientation.x, mounted.orientation.y, mounted.orientation.z, mounted.orientation.w],
+                         [mounted.angular_velocity.x, mounted.angular_velocity.y, mounted.angular_velocity.z],
+                         [mounted.linear_acceleration.x, mounted.linear_acceleration.y, mounted.linear_acceleration.z])
+    np.testing.assert_allclose(o, r.orientation_xyzw, atol=1e-12)
+    np.testing.assert_allclose(wb, r.angular_velocity, atol=1e-12)
+    np.testing.assert_allclose(ab, r.linear_acceleration, atol=1e-12)
