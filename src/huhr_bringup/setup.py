@@ -24,6 +24,7 @@ setup(
     entry_points={
         "console_scripts": ["huhr = huhr_bringup.cli:main"],
         "huhr.commands": [
+            "driver-check = huhr_bringup.driver_check:add_parser",
             "golden = huhr_bringup.golden_cmd:add_parser",
             "operator = huhr_bringup.operator_tools:add_parser",
         ],

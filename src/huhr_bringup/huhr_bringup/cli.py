@@ -10,6 +10,7 @@
     huhr yaw RAD                  send a desired yaw to a running robot
     huhr echo TOPIC [--count N]   print a topic's messages
     huhr topics                   list the topics with their types and rates
+    huhr driver-check [--actuate] a live driver against the contract: one PASS/FAIL/SKIP row per rule
     huhr bag doctor|recover|info  check (exit 0/1/2), repair or describe a recorded bag
     huhr report RUN_DIR           paper-style figures, KPIs beside the paper's, MuJoCo snapshots
     huhr sweep [--mu ..]          robustness campaign: a grid of friction, wall pitch and current
@@ -117,8 +118,8 @@ PLANT_HELP = ("the simulated robot: nominal (the parameter file as it is), reali
 COMMAND_HOOKS = "huhr.commands"
 """The entry-point group through which each package adds its subcommands: an entry
 ``NAME = module:add_parser`` whose ``add_parser(subparsers)`` registers them (as ros2cli's
-``ros2cli.command`` group does). huhr_bringup itself adds ``yaw``, ``echo``, ``topics`` and
-``golden`` so; huhr_bag ``bag``; huhr_eval ``replay``, ``report``, ``sweep``, ``seeds``; huhr_bench
+``ros2cli.command`` group does). huhr_bringup itself adds ``yaw``, ``echo``, ``topics``,
+``golden`` and ``driver-check`` so; huhr_bag ``bag``; huhr_eval ``replay``, ``report``, ``sweep``, ``seeds``; huhr_bench
 ``bench``."""
 
 
