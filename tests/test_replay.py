@@ -77,8 +77,13 @@ def _fields(summary: dict) -> list[tuple[str, str, str, float, float]]:
             for topic, t in summary["topics"].items() for name in t["max_abs"]]
 
 
-@pytest.mark.parametrize("cpu", sorted(CPUS))
-@pytest.mark.parametrize("mode", sorted(MODES))
+CASES = [("processes", "native"), ("in_process", "native"), ("in_process", "older_cpu")]
+"""The transport (DDS or none) and the CPU features, each against the other's default: the node
+classes and their arithmetic are the same in both modes, so the emulated older CPU, which only
+changes the arithmetic's last bits, runs in process, and DDS runs on this machine's features."""
+
+
+@pytest.mark.parametrize(("mode", "cpu"), CASES, ids=[f"{m}-{c}" for m, c in CASES])
 @pytest.mark.parametrize("name", NAMES)
 def test_a_golden_bag_replays_within_the_portable_bounds(name: str, mode: str, cpu: str, tmp_path: Path) -> None:
     proc = _huhr("replay", str(GOLDEN / name), "--out", str(tmp_path), *MODES[mode], env=CPUS[cpu]())
