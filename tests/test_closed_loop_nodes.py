@@ -19,6 +19,7 @@ import time
 import numpy as np
 import pytest
 
+from huhr_core.graph import CONTROLLERS
 from huhr_ros.msgs import stamp_ns
 from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, ros_test_env, unique_namespace
 
@@ -33,12 +34,7 @@ start: {{yaw: -0.6}}
 desired_yaw: 0.0
 duration: {DURATION}
 """
-NODES = {
-    "mode_switcher": "huhr_cpg.mode_switcher_node",
-    "cpg": "huhr_cpg.cpg_node",
-    "hip_pd": "huhr_cpg.hip_pd_node",
-    "allocator": "huhr_allocator.allocator_node",
-}
+NODES = {node.name: node.module for node in CONTROLLERS}
 START_TIMEOUT = 60.0
 LOCKSTEP_TIMEOUT = 120.0  # the bridge waits this long for the commands of step 0 while the nodes start
 RUN_TIMEOUT = 300.0  # wall seconds for 25 s of sim (1250 lockstep steps through four nodes)

@@ -30,8 +30,9 @@ from huhr_bringup.driver_check import (
     RangeSample,
     Recording,
 )
+from huhr_core.params import load_params
 
-LIM = Limits()
+LIM = Limits.from_params(load_params())
 PERIOD = round(LIM.period_s * 1e9)
 NAMES = LIM.joint_names
 COV = (1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4)
@@ -114,7 +115,7 @@ def test_joint_names_and_positions():
     assert dc.rule_joint_names([JointSample(0, NAMES, (1.0,) * 5, (), ())], NAMES).verdict == FAIL  # 5 positions for 6 names
     assert dc.rule_joint_positions([joints(0, q=[-3.0, 0, 1, 2, 3, 6.2])], LIM).verdict == PASS  # finite; no range given
     assert dc.rule_joint_positions([joints(0, q=[0, 0, math.nan, 0, 0, 0])], LIM).verdict == FAIL
-    ranged = Limits(position_range=(0.0, 2 * math.pi))
+    ranged = Limits.from_params(load_params(), position_range=(0.0, 2 * math.pi))
     assert dc.rule_joint_positions([joints(0, q=[0, 1, 2, 3, 4, 6.28])], ranged).verdict == PASS
     assert dc.rule_joint_positions([joints(0, q=[0, 1, 2, 3, 4, 2 * math.pi])], ranged).verdict == FAIL  # [lo, hi)
 
@@ -191,7 +192,7 @@ def test_effort_follows_the_command():
     assert row.verdict == PASS and "[0.8, -0.8, 0.8, -0.8, 0.8, -0.8]" in row.observed
     flipped = [joints(s.stamp_ns // PERIOD, effort=[-e for e in s.effort]) for s in js]
     assert dc.rule_effort_follows(flipped, act, LIM).verdict == FAIL  # the wrong sign
-    signs = Limits(joint_signs=(-1, -1, -1, -1, -1, -1))
+    signs = Limits.from_params(load_params(), joint_signs=(-1, -1, -1, -1, -1, -1))
     assert dc.rule_effort_follows(flipped, act, signs).verdict == PASS  # ... which joint_signs -1 expect
     half = [joints(s.stamp_ns // PERIOD, effort=[e / 2 for e in s.effort]) for s in js]
     assert dc.rule_effort_follows(half, act, LIM).verdict == FAIL  # 0.4 for 0.8: beyond 0.2 x 0.8 + 0.05

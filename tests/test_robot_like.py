@@ -24,7 +24,7 @@ import time
 import numpy as np
 import pytest
 
-from huhr_core.graph import controller_inputs
+from huhr_core.graph import CONTROLLERS, SENSORS, controller_inputs
 from huhr_ros.msgs import stamp_ns
 from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, ros_test_env, unique_namespace
 
@@ -39,13 +39,7 @@ start: {{yaw: -0.3}}
 desired_yaw: 0.0
 duration: {DURATION}
 """
-NODES = {
-    "mode_switcher": "huhr_cpg.mode_switcher_node",
-    "cpg": "huhr_cpg.cpg_node",
-    "hip_pd": "huhr_cpg.hip_pd_node",
-    "allocator": "huhr_allocator.allocator_node",
-}
-SENSORS = ("imu", "joint_states", "wall_distance")
+NODES = {node.name: node.module for node in CONTROLLERS}
 DRIVER = {  # the bridge as a real driver
     "mode": "realtime", "real_time_factor": 1.0, "publish_clock": False, "stamp_clock": "wall",
     "sensor_reliability": "best_effort", "joint_stamp_offset_min": 0.002, "joint_stamp_offset_max": 0.008,

@@ -72,10 +72,11 @@ import numpy as np
 from huhr_core.errors import HuhrError
 from huhr_core.graph import SENSORS, TOPIC_TYPES
 from huhr_core.pd import pd_torque
+from huhr_ros.mapping import DEFAULT_MAPPING
 
 DEFAULT_NAMESPACE = "/huhr"
 DEFAULT_DURATION_S = 5.0
-DEFAULT_JOINT_NAMES = tuple(f"hip_{i}" for i in range(1, 7))
+DEFAULT_JOINT_NAMES = DEFAULT_MAPPING.joint_names
 REQUIRED = ("imu", "joint_states")
 """Sensor topics a driver must publish; the others of huhr_core.graph.SENSORS are optional."""
 RELIABILITY_PARAMETERS = {t: f"{t}_reliability" for t in SENSORS}
@@ -206,23 +207,23 @@ class Recording:
 
 @dataclass(frozen=True)
 class Limits:
-    """The numbers of the parameter file and options the rules need."""
+    """The numbers of the parameter file (``from_params``: none is written here) and the options the rules need."""
 
-    period_s: float = 0.02
-    gravity: float = 9.81
-    effort_limit: float = 8.0
-    thrust_limit: float = 40.0
-    kp: float = 3.0
-    kd: float = 0.5
-    command_timeout: float = 0.1
-    thrust_hold: float = 2.0
-    thrust_ramp: float = 2.0
+    period_s: float
+    gravity: float
+    effort_limit: float
+    thrust_limit: float
+    kp: float
+    kd: float
+    command_timeout: float
+    thrust_hold: float
+    thrust_ramp: float
     joint_names: tuple[str, ...] = DEFAULT_JOINT_NAMES
     position_range: tuple[float, float] | None = None
     """[lo, hi) rad the positions must lie in; None: finite only (the nodes take them modulo 2 pi)."""
-    joint_signs: tuple[int, ...] = (1, 1, 1, 1, 1, 1)
+    joint_signs: tuple[int, ...] = tuple(int(x) for x in DEFAULT_MAPPING.joint_signs)
     """The controllers' joint_signs: the driver applies effort joint_signs[i] x tau_i."""
-    imu_frame: str = "base_link"
+    imu_frame: str = DEFAULT_MAPPING.imu_frame_id
 
     @classmethod
     def from_params(cls, params: Any, **options: Any) -> Limits:

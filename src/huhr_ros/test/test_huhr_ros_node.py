@@ -34,16 +34,6 @@ class _Probe(ControllerNode):
         return False
 
 
-@pytest.fixture()
-def context():
-    import rclpy
-
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def _probe(context, **overrides: Any) -> _Probe:
     node = _Probe(namespace="/huhr_probe", context=context, parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
     node.start()

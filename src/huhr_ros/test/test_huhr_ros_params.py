@@ -14,16 +14,6 @@ from huhr_core.params import load_params, parameter_specs
 from huhr_ros.params import RobotParameters, rule_text
 
 
-@pytest.fixture()
-def context():
-    import rclpy
-
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def make_node(context, overrides=()):
     import rclpy
 

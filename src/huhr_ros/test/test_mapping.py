@@ -130,16 +130,6 @@ def test_the_joints_are_matched_by_the_drivers_names_in_any_order_and_converted(
     assert value is None and reason == "joint_states: no joint named lf"
 
 
-@pytest.fixture()
-def context():
-    import rclpy
-
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 def _declared(context, **overrides) -> DriverMapping:
     import rclpy
 
