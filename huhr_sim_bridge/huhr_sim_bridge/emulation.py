@@ -28,9 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from huhr_core.graph import SENSORS
+
 RELIABILITIES = ("reliable", "best_effort")
 STAMP_CLOCKS = ("sim", "wall")
-SENSOR_TOPICS = ("imu", "joint_states", "wall_distance")
+SENSOR_TOPICS = SENSORS
+"""The driver's sensor topics (huhr_core.graph), in the order the bridge publishes them."""
 STREAM_TAG = 0x48554852
 """Mixed into the seed of every emulation generator ("HUHR"), so that none is the simulator's
 ``default_rng(seed)``."""

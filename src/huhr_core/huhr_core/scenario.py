@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from huhr_core.errors import ScenarioError, read_yaml
+from huhr_core.graph import CONTROLLERS, SENSORS
 from huhr_core.params import bringup_dir
 
 
@@ -41,9 +42,9 @@ class Plane:
     mu: float
 
 
-DROPPABLE = ("imu", "joint_states", "wall_distance")
+DROPPABLE = SENSORS
 """Sensor topics a scenario may silence (``faults: - {drop: ...}``)."""
-KILLABLE = ("mode_switcher", "cpg", "hip_pd", "allocator", "recorder")
+KILLABLE = (*(node.name for node in CONTROLLERS), "recorder")
 """Processes of ``huhr run`` a scenario may kill (``faults: - {kill: ...}``): those it restarts."""
 
 

@@ -54,6 +54,7 @@ from rclpy.qos import ReliabilityPolicy, qos_policy_name_from_kind
 from rclpy.qos_overriding_options import QoSOverridingOptions
 
 from huhr_core.errors import HuhrError, ParameterError
+from huhr_core.graph import SENSORS
 from huhr_core.params import Params
 from huhr_ros import qos
 from huhr_ros.diagnostics import Diagnostics
@@ -77,8 +78,8 @@ with its own time since boot is valid), and the inputs of one join share the dri
 anyway. Not checked before the first sample of the primary input, nor for the primary input
 after it has had no accepted sample for ``safety.watchdog_timeout`` (a driver that restarted
 with its clock ahead is followed)."""
-SENSOR_INPUTS = ("imu", "joint_states", "wall_distance")
-"""The driver's topics: each is subscribed reliable or best effort, set per input."""
+SENSOR_INPUTS = SENSORS
+"""The driver's topics (huhr_core.graph): each is subscribed reliable or best effort, set per input."""
 RELIABILITIES = {"reliable": ReliabilityPolicy.RELIABLE, "best_effort": ReliabilityPolicy.BEST_EFFORT}
 
 COMMON_PARAMETERS = """\
