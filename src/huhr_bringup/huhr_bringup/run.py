@@ -65,16 +65,25 @@ from std_srvs.srv import Trigger
 from tqdm import tqdm
 
 from huhr_bringup.restarts import Event, RestartPolicy
-from huhr_core import resume
+from huhr_core import resume, stack
 from huhr_core.attitude import body_attitude
 from huhr_core.errors import HuhrError
-from huhr_core.graph import BRIDGE, RECORDER_MODULE, TOPIC_TYPES, consumers, controller, controller_inputs
+from huhr_core.graph import BRIDGE, RECORDER_MODULE, TOPIC_TYPES, consumers, controller_inputs
 from huhr_core.params import Params
 from huhr_core.scenario import KILLABLE, Scenario
 from huhr_eval import kpis
 from huhr_msgs.msg import CpgState, GaitMode, HipTargets, LegContacts, ThrusterCommand
 from huhr_ros import msgs
-from huhr_ros.processes import START_TIMEOUT, DiagnosticsWatch, Graph, NodeProcess, connected, controller_params, start_controllers
+from huhr_ros.processes import (
+    START_TIMEOUT,
+    DiagnosticsWatch,
+    Graph,
+    NodeProcess,
+    connected,
+    controller_params,
+    controller_process,
+    start_controllers,
+)
 from huhr_sim_bridge import convert
 from huhr_sim_bridge.plant import NOMINAL, Plant
 
@@ -388,6 +397,7 @@ class _Stack:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         self.env = dict(os.environ)
         self.common = {"params_file": params.source, "scenario": scenario.source}
+        self.args = launch_args(params, scenario, out, namespace)
         self.graph = Graph("huhr_run", executor="events")  # it only collects: a fraction of the CPU (huhr_ros.processes)
         self.data = _collectors(self.graph, namespace, params, scenario)
         self.diags = {name: DiagnosticsWatch(self.graph, f"{namespace}/{name}") for name in controller_inputs()}
@@ -407,11 +417,8 @@ class _Stack:
     def start(self, record: bool) -> None:
         """The bridge, the controllers and (with ``record``, when installed) the recorder; once they are
         connected, the supervisor and the bridge's reset."""
-        self.procs["sim_bridge"] = NodeProcess(BRIDGE.module, self.logs / "sim_bridge.log", self.namespace, {
-            **self.common, "mode": "lockstep", "duration": float(self.scenario.duration), "seed": self.scenario.seed,
-            "plant": self.plant.source if self.plant is not None and not self.plant.nominal else "nominal",
-            "current": [float(c) for c in self.scenario.current], "wait_for_controller": 0.0,
-            "lockstep_timeout": STARTUP_LOCKSTEP_TIMEOUT}, self.env)
+        self.procs["sim_bridge"] = NodeProcess(BRIDGE.module, self.logs / "sim_bridge.log", self.namespace,
+                                               bridge_params(self.args, self.scenario, self.plant), self.env)
         self.reset, self.pause, self.resume = (self.graph.node.create_client(Trigger, f"{self.namespace}/{service}")
                                                for service in ("reset", "pause", "resume"))
         if not self.graph.spin_until(lambda: self.reset.service_is_ready() or not self.procs["sim_bridge"].running(), START_TIMEOUT):
@@ -419,10 +426,10 @@ class _Stack:
         self.procs.update(start_controllers(self.logs, self.namespace, self.common, self.env))
         self.recording = record and importlib.util.find_spec(RECORDER_MODULE) is not None
         if self.recording:
-            self.procs["recorder"] = _start_recorder(self.out, self.logs, self.namespace, self.env)
+            self.procs["recorder"] = _start_recorder(self.args, self.logs, self.env)
         self._connect()
         self.supervisor = _Supervisor(self.graph, self.procs, self.data, self.diags, self.recorder_diag, self.out, self.logs,
-                                      self.namespace, self.common, self.env, self.scenario)
+                                      self.namespace, self.common, self.env, self.scenario, self.args)
         self._reset()
 
     def _connect(self) -> None:
@@ -560,11 +567,39 @@ def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]],
         graph.spin_until(lambda: recorder.count(f"{namespace}/thrust") >= len(data["thrust"]) - recorder_missed, 5.0)
 
 
-def _start_recorder(out: Path, logs: Path, namespace: str, env: Mapping[str, str], attempt: int = 0) -> Any:
+def launch_args(params: Params, scenario: Scenario, out: Path, namespace: str) -> dict[str, Any]:
+    """huhr run's values of the launch arguments (huhr_core.stack.ARGUMENTS): the simulated driver,
+    sim time, and the bag ``OUT/bag``."""
+    return {"namespace": namespace, "driver": "sim", "params_file": params.source, "scenario": scenario.source,
+            "use_sim_time": True, "record": True, "bag": str(out / "bag")}
 
+
+RUN_ONLY_BRIDGE_PARAMETERS = ("duration", "seed", "plant", "current", "wait_for_controller", "lockstep_timeout")
+"""The bridge's parameters that huhr run sets beyond the launch file's (huhr_core.stack): its
+supervisor starts the bridge at once (wait_for_controller 0), holds step 0 until every node is up
+(lockstep_timeout) and resets it; it gives the scenario's duration, seed and current, and the plant."""
+
+
+def bridge_params(args: Mapping[str, Any], scenario: Scenario, plant: Plant | None) -> dict[str, Any]:
+    """The bridge's parameters in huhr run: the stack's (huhr_core.stack), then RUN_ONLY_BRIDGE_PARAMETERS."""
+    return {
+        **stack.parameters(stack.launched(BRIDGE.module), "sim", args),
+        "duration": float(scenario.duration), "seed": scenario.seed,
+        "plant": plant.source if plant is not None and not plant.nominal else "nominal",
+        "current": [float(c) for c in scenario.current], "wait_for_controller": 0.0,
+        "lockstep_timeout": STARTUP_LOCKSTEP_TIMEOUT,
+    }
+
+
+def recorder_params(args: Mapping[str, Any], attempt: int = 0) -> dict[str, Any]:
+    """The recorder's parameters (huhr_core.stack): into the bag of ``args``, or ``<bag>.<attempt>`` when restarted."""
     suffix = f".{attempt}" if attempt else ""
-    return NodeProcess(RECORDER_MODULE, logs / f"recorder{suffix}.log", namespace,
-                       {"output": str(out / f"bag{suffix}"), "use_sim_time": True}, env)
+    return stack.parameters(stack.launched(RECORDER_MODULE), "sim", {**args, "bag": f"{args['bag']}{suffix}"})
+
+
+def _start_recorder(args: Mapping[str, Any], logs: Path, env: Mapping[str, str], attempt: int = 0) -> Any:
+    suffix = f".{attempt}" if attempt else ""
+    return NodeProcess(RECORDER_MODULE, logs / f"recorder{suffix}.log", args["namespace"], recorder_params(args, attempt), env)
 
 
 class _Supervisor:
@@ -572,8 +607,9 @@ class _Supervisor:
 
     def __init__(self, graph: Any, procs: dict[str, Any], data: dict[str, dict[int, Any]], diags: Mapping[str, Any],
                  recorder_diag: Any, out: Path, logs: Path, namespace: str, common: Mapping[str, Any],
-                 env: Mapping[str, str], scenario: Scenario) -> None:
+                 env: Mapping[str, str], scenario: Scenario, args: Mapping[str, Any]) -> None:
         self.graph, self.procs, self.data, self.diags = graph, procs, data, diags
+        self.args = args
         self.recorder_diag = recorder_diag
         self.out, self.logs, self.namespace, self.common, self.env = out, logs, namespace, common, env
         self.policy = RestartPolicy()
@@ -662,7 +698,7 @@ class _Supervisor:
         node with its log ``logs/<name>.<attempt>.log``, the cpg node and the mode switcher resuming
         from their last outputs."""
         if name == "recorder":
-            recorder = _start_recorder(self.out, self.logs, self.namespace, self.env, attempt)
+            recorder = _start_recorder(self.args, self.logs, self.env, attempt)
             self.recorder_diag.latest = {}
             return recorder
         params = controller_params(self.common)
@@ -673,7 +709,7 @@ class _Supervisor:
             params.update(self._resume_wait(), resume_go=True)
             self._resume_go(None)
         self.diags[name].latest = {}
-        return NodeProcess(controller(name).module, self.logs / f"{name}.{attempt}.log", self.namespace, params, self.env)
+        return controller_process(name, self.logs / f"{name}.{attempt}.log", self.namespace, params, self.env)
 
     def _going_on(self, name: str, back: float) -> bool:
         """Whether a node that is back has left its restart behaviour, so that the bridge may run at full

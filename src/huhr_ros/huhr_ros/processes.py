@@ -16,17 +16,16 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from huhr_core.graph import CONTROLLERS, controller_inputs
+from huhr_core import stack
+from huhr_core.graph import CONTROLLERS, controller, controller_inputs
+from huhr_core.stack import DIAGNOSTICS_PERIOD_S, JOIN_TIMEOUT_S
 from huhr_ros import qos
+
+__all__ = ["DIAGNOSTICS_PERIOD_S", "JOIN_TIMEOUT_S", "START_TIMEOUT", "DiagnosticsWatch", "Graph", "NodeProcess", "connected",
+           "controller_params", "controller_process", "start_controllers"]
 
 START_TIMEOUT = 90.0
 """Wall seconds a stack (``huhr run``, ``huhr replay``, the benchmarks) has to connect."""
-JOIN_TIMEOUT_S = 30.0
-"""The controller nodes' join_timeout when a launcher starts them: in lockstep (and in ``huhr
-replay``) every exactly stamped input does come, however loaded the machine; the node's default
-of 1 s would drop a step whose input is late."""
-DIAGNOSTICS_PERIOD_S = 0.2
-"""The diagnostics period a launcher gives the nodes: it waits on their /diagnostics to start."""
 
 
 def _param_text(value: Any) -> str:
@@ -40,14 +39,17 @@ def _param_text(value: Any) -> str:
 
 
 class NodeProcess:
-    """``python -m MODULE --ros-args -r __ns:=NS -p k:=v ...``, output to a log file."""
+    """``python -m MODULE --ros-args -r __ns:=NS [--params-file FILE] -p k:=v ...``, output to a log file
+    (the ``-p`` values win over the file's, as a launch file's ``<param>`` after its ``<param from>``)."""
 
     def __init__(self, module: str, log: Path, namespace: str | None = None, params: Mapping[str, Any] | None = None,
-                 env: Mapping[str, str] | None = None, extra_args: Iterable[str] = ()) -> None:
+                 env: Mapping[str, str] | None = None, extra_args: Iterable[str] = (), params_file: str | None = None) -> None:
         self.module, self.log, self.namespace = module, Path(log), namespace
         args = ["--ros-args"]
         if namespace:
             args += ["-r", f"__ns:={namespace}"]
+        if params_file:
+            args += ["--params-file", str(params_file)]
         for k, v in (params or {}).items():
             args += ["-p", f"{k}:={_param_text(v)}"]
         args += list(extra_args)
@@ -160,17 +162,28 @@ class DiagnosticsWatch:
 
 
 def controller_params(params: Mapping[str, Any]) -> dict[str, Any]:
-    """The parameters a launcher gives every controller node of a simulated run: ``params`` over
-    ``use_sim_time`` true (the sim bridge's or the bag's /clock is the run's clock), JOIN_TIMEOUT_S
-    and DIAGNOSTICS_PERIOD_S."""
-    return {"use_sim_time": True, "join_timeout": JOIN_TIMEOUT_S, "diagnostics_period": DIAGNOSTICS_PERIOD_S, **params}
+    """The parameters a launcher gives every controller node of a simulated run (huhr_core.stack,
+    driver sim): ``params`` over ``use_sim_time`` true (the sim bridge's or the bag's /clock is the
+    run's clock) and the stack's literal ones (JOIN_TIMEOUT_S, DIAGNOSTICS_PERIOD_S)."""
+    entry = stack.launched(CONTROLLERS[0].module)  # the controllers share their parameters
+    literal = {p.name: p.value for p in entry.parameters if not p.from_arg and "sim" in p.drivers}
+    return {**literal, "use_sim_time": True, **params}
 
 
 def start_controllers(logs: Path, namespace: str, params: Mapping[str, Any], env: Mapping[str, str]) -> dict[str, NodeProcess]:
     """The four controller nodes (huhr_core.graph.CONTROLLERS) as processes in ``namespace``, each
-    logging to ``logs/<name>.log``, with ``controller_params(params)``."""
+    logging to ``logs/<name>.log``, with ``controller_params(params)`` and, when ``params`` names a
+    ``params_file``, that file as their ROS params file too (huhr_core.stack: ``params_from_file``)."""
     params = controller_params(params)
-    return {node.name: NodeProcess(node.module, logs / f"{node.name}.log", namespace, params, env) for node in CONTROLLERS}
+    return {node.name: controller_process(node.name, logs / f"{node.name}.log", namespace, params, env) for node in CONTROLLERS}
+
+
+def controller_process(name: str, log: Path, namespace: str, params: Mapping[str, Any], env: Mapping[str, str]) -> NodeProcess:
+    """The controller node ``name`` as a process with ``params`` as they are and, when they name a
+    ``params_file``, that file as its ROS params file too (huhr_core.stack: ``params_from_file``)."""
+    node = controller(name)
+    from_file = params.get("params_file") if stack.launched(node.module).params_from_file else None
+    return NodeProcess(node.module, log, namespace, params, env, params_file=from_file)
 
 
 def connected(graph: Graph, diags: Mapping[str, DiagnosticsWatch], namespace: str, expected: Mapping[str, int],
