@@ -4,6 +4,7 @@
     1  huhr_ros                     rclpy helpers
     2  huhr_cpg, huhr_allocator,    controller nodes and the MuJoCo bridge
        huhr_sim_bridge
+       huhr_description             the URDF (imports huhr_core only; its tests compare it with the bridge's MJCF)
     3  huhr_bag, huhr_eval          run bags; replays, KPIs, reports (huhr_eval uses huhr_bag, not the reverse)
     4  huhr_bringup                 the huhr command
     5  huhr_bench                   benchmarks
@@ -28,6 +29,7 @@ LAYERS = {
     "huhr_cpg": 2,
     "huhr_allocator": 2,
     "huhr_sim_bridge": 2,
+    "huhr_description": 2,
     "huhr_bag": 3,
     "huhr_eval": 3,
     "huhr_bringup": 4,

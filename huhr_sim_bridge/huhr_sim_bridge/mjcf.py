@@ -38,7 +38,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from huhr_core import frames
-from huhr_core.geometry import N_LEGS, hip_positions, thruster_layout
+from huhr_core.geometry import N_LEGS, arc_points, hip_positions, thruster_layout
 from huhr_core.params import Params
 from huhr_core.scenario import plane_anchors
 from huhr_sim_bridge.plant import Plant, added_inertia, hull_mass, true_buoyancy
@@ -49,12 +49,6 @@ LEG_PLANE_GROUP = 2
 
 def _v(values: Sequence[float]) -> str:
     return " ".join(f"{float(x):.9g}" for x in values)
-
-
-def arc_points(l_r: float, segments: int) -> np.ndarray:
-    """(segments + 1, 3) points of the C-leg in its body frame at q = pi (hip at the origin)."""
-    alpha = np.linspace(0.0, math.pi, segments + 1)
-    return np.column_stack([-l_r * np.sin(alpha), np.zeros_like(alpha), -l_r * (1.0 - np.cos(alpha))])
 
 
 def initial_height(p: Params) -> float:

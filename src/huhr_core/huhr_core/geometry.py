@@ -16,6 +16,7 @@ Column j of C_T is [d_j; r_j x d_j], so the matrix is the effectiveness matrix o
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +63,16 @@ def hip_positions(p: Params) -> NDArray[np.float64]:
     x = np.array([d1, d1, 0.0, 0.0, -d1, -d1])
     z = -d2 * side_sign()
     return np.column_stack([x, np.full(N_LEGS, h), z])
+
+
+def arc_points(l_r: float, segments: int) -> NDArray[np.float64]:
+    """(segments + 1, 3) points of the C-leg in its body frame at q = pi (hip at the origin).
+
+    The leg body frame has base_link's axes (REP-103): the arc lies in its x-z plane, from the hip
+    at the origin to the far end of the diameter at (0, 0, -2 l_r), bulging backwards (x <= 0).
+    """
+    alpha = np.linspace(0.0, math.pi, segments + 1)
+    return np.column_stack([-l_r * np.sin(alpha), np.zeros_like(alpha), -l_r * (1.0 - np.cos(alpha))])
 
 
 @dataclass(frozen=True)
