@@ -35,6 +35,7 @@ PACKAGES = {
     "src/huhr_eval": "ament_python",
     "src/huhr_bench": "ament_python",
     "src/huhr_bringup": "ament_python",
+    "src/huhr_description": "ament_python",
 }
 WORKSPACE = frozenset(Path(rel).name for rel in PACKAGES)
 
@@ -44,8 +45,10 @@ ROS_PACKAGES = frozenset({
     "rosgraph_msgs", "sensor_msgs", "std_msgs", "std_srvs",
 })
 
-# Third-party import name -> rosdep key (ros/rosdistro rosdep/python.yaml), None where rosdistro has
-# none: such a module is named in a comment of the package.xml and in docs/jazzy-apt.md.
+# Third-party import name -> rosdep key (ros/rosdistro rosdep/python.yaml, or a Jazzy package whose
+# name differs from its module's), None where rosdistro has none: such a module is named in a comment
+# of the package.xml and in docs/jazzy-apt.md. tests/test_rosdep_keys.py resolves the declared keys
+# against tests/data/rosdistro/.
 THIRD_PARTY: dict[str, str | None] = {
     "numpy": "python3-numpy",
     "yaml": "python3-yaml",
@@ -56,10 +59,12 @@ THIRD_PARTY: dict[str, str | None] = {
     "tqdm": "python3-tqdm",
     "pytest": "python3-pytest",
     "catkin_pkg": "python3-catkin-pkg",
+    "lxml": "python3-lxml",
+    "urdf_parser_py": "urdfdom_py",  # Jazzy's urdfdom_py (repository urdf_parser_py): apt ros-jazzy-urdfdom-py
     "mujoco": "python3-mujoco-pip",  # pip: mujoco
     "rosbags": "python3-rosbags-pip",  # pip: rosbags
     "mcap_ros2": "mcap-ros2-support",  # pip: mcap-ros2-support (pulls in mcap)
-    "mcap": None,  # PyPI mcap: no rosdep key of its own
+    "mcap": None,  # PyPI mcap: no rosdep key of its own (Jazzy's mcap_vendor is the C++ library)
 }
 
 # rosdep keys that install with pip, which Ubuntu 24.04 refuses outside a venv (PEP 668): the doc
@@ -71,6 +76,7 @@ GRAPH_TYPES = "the recorder imports the graph's message types by name (huhr_bag.
 CONTROLLER = "the controller nodes (huhr_core.graph.CONTROLLERS) are started by module name (python -m, importlib)"
 UNUSED_OK: dict[tuple[str, str], str] = {
     ("huhr_msgs", "rosidl_default_runtime"): "the generated message code needs it at run time",
+    ("huhr_eval", "libosmesa6-dev"): "MuJoCo loads OSMesa at run time for the offscreen snapshots (MUJOCO_GL=osmesa)",
     ("huhr_bag", "huhr_msgs"): GRAPH_TYPES,
     ("huhr_bag", "sensor_msgs"): GRAPH_TYPES,
     ("huhr_bag", "nav_msgs"): GRAPH_TYPES,

@@ -9,6 +9,7 @@
 
   <exec_depend>huhr_core</exec_depend>
   <exec_depend>huhr_ros</exec_depend>
+  <exec_depend>huhr_description</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -20,9 +20,11 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
-  <!-- MuJoCo from PyPI, for the snapshots: a pip key (docs/jazzy-apt.md installs it in the venv).
-       Offscreen rendering uses Debian's libosmesa6 (MUJOCO_GL=osmesa). -->
+  <!-- MuJoCo from PyPI, for the snapshots: a pip key (docs/jazzy-apt.md installs it in the venv). -->
   <exec_depend>python3-mujoco-pip</exec_depend>
+  <!-- The snapshots render offscreen with OSMesa (MUJOCO_GL=osmesa), which MuJoCo loads at run time:
+       rosdep has no key for the library alone (libosmesa6), its -dev key pulls it in. -->
+  <exec_depend>libosmesa6-dev</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>huhr_msgs</test_depend>
