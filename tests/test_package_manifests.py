@@ -86,6 +86,8 @@ UNUSED_OK: dict[tuple[str, str], str] = {
     ("huhr_eval", "huhr_allocator"): CONTROLLER,
     ("huhr_bringup", "huhr_cpg"): CONTROLLER,
     ("huhr_bringup", "huhr_allocator"): CONTROLLER,
+    ("huhr_bringup", "launch_xml"): "ros2 launch reads launch/huhr.launch.xml with it",
+    ("huhr_bringup", "launch_ros"): "the <node> actions of launch/huhr.launch.xml",
 }
 
 

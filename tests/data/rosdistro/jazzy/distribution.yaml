@@ -98,6 +98,49 @@ repositories:
       url: https://github.com/ros2/common_interfaces.git
       version: jazzy
     status: maintained
+  launch:
+    doc:
+      type: git
+      url: https://github.com/ros2/launch.git
+      version: jazzy
+    release:
+      packages:
+      - launch
+      - launch_pytest
+      - launch_testing
+      - launch_testing_ament_cmake
+      - launch_xml
+      - launch_yaml
+      tags:
+        release: release/jazzy/{package}/{version}
+      url: https://github.com/ros2-gbp/launch-release.git
+      version: 3.4.11-1
+    source:
+      test_pull_requests: true
+      type: git
+      url: https://github.com/ros2/launch.git
+      version: jazzy
+    status: developed
+  launch_ros:
+    doc:
+      type: git
+      url: https://github.com/ros2/launch_ros.git
+      version: jazzy
+    release:
+      packages:
+      - launch_ros
+      - launch_testing_ros
+      - ros2launch
+      tags:
+        release: release/jazzy/{package}/{version}
+      url: https://github.com/ros2-gbp/launch_ros-release.git
+      version: 0.26.12-1
+    source:
+      test_pull_requests: true
+      type: git
+      url: https://github.com/ros2/launch_ros.git
+      version: jazzy
+    status: maintained
   rcl_interfaces:
     doc:
       type: git
