@@ -183,6 +183,8 @@ def needed_keys(found: list[Import], own: str) -> tuple[dict[str, str], dict[str
     for imp in found:
         if not imp.module or imp.top == own or imp.top in sys.stdlib_module_names or imp.top == "__future__":
             continue
+        if (imp.file.parent / f"{imp.top}.py").is_file():  # a module beside it (a test's helpers)
+            continue
         if imp.top not in WORKSPACE | ROS_PACKAGES | THIRD_PARTY.keys():
             pytest.fail(f"{imp.where()}: import {imp.top}: map it to its rosdep key in tests/test_package_manifests.py")
         key = key_of(imp.top)

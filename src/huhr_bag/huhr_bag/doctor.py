@@ -7,8 +7,10 @@
 BAG is a bag directory (``metadata.yaml`` + ``.mcap`` files, as the recorder and ``ros2 bag
 record -s mcap`` write) or a single ``.mcap`` file. The checks are huhr_bag.scan's;
 recover writes with huhr_bag.writer: one output file per input file, each message with its
-log time, publish time and sequence number unchanged, schemas and channel metadata (offered QoS)
-copied from the damaged file, and a fresh ``metadata.yaml``. What a killed recorder had not yet
+log time, publish time and sequence number unchanged, schemas and channel metadata (offered QoS,
+type hash) copied from the damaged file, and a fresh ``metadata.yaml`` and ``rosbag2`` metadata
+records, whose ``ros_distro`` and ``custom_data`` are the input's (its ``metadata.yaml``, else the
+``rosbag2`` record of its first file). What a killed recorder had not yet
 written (its last chunk) is gone; everything before it comes back.
 """
 
@@ -22,10 +24,12 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from mcap.records import Metadata
+from mcap.stream_reader import StreamReader
 
 from huhr_bag.errors import BagError, NotABagError
 from huhr_bag.scan import Diagnosis, diagnose
-from huhr_bag.writer import COMPRESSIONS, BagWriter
+from huhr_bag.writer import COMPRESSIONS, RECORD_KEY, RECORD_NAME, TYPE_HASH, BagWriter
 
 __all__ = ["BagError", "NotABagError", "RecoverResult", "doctor", "info_lines", "recover", "add_parser"]
 
@@ -80,6 +84,48 @@ def _meta_qos(d: Diagnosis) -> dict[str, list[dict[str, Any]]]:
     return out
 
 
+def _meta_hashes(d: Diagnosis) -> dict[str, str]:
+    out: dict[str, str] = {}
+    try:
+        for entry in (d.metadata or {}).get("topics_with_message_count", []):
+            out[entry["topic_metadata"]["name"]] = str(entry["topic_metadata"].get("type_description_hash") or "")
+    except (TypeError, KeyError, AttributeError):
+        pass
+    return out
+
+
+def _channel_hash(channel: Any, fallback: str) -> str:
+    """The channel's ``topic_type_hash``, else the metadata's; ``""`` when neither is a well-formed hash."""
+    for text in ((channel.metadata or {}).get("topic_type_hash", ""), fallback):
+        if TYPE_HASH.fullmatch(text or ""):
+            return text
+    return ""
+
+
+def _record_info(path: Path) -> dict[str, Any]:
+    """The bag metadata in the last ``rosbag2`` metadata record of an MCAP file that can be read,
+    as far as the file can be read; {} when there is none."""
+    info: dict[str, Any] = {}
+    try:
+        with path.open("rb") as f:
+            for record in StreamReader(f, emit_chunks=True, record_size_limit=max(path.stat().st_size, 1)).records:
+                if isinstance(record, Metadata) and record.name == RECORD_NAME:
+                    loaded = yaml.safe_load(record.metadata.get(RECORD_KEY, "") or "")
+                    info = loaded if isinstance(loaded, dict) else info
+    except Exception:  # a damaged file: what was read before the damage stands
+        pass
+    return info
+
+
+def _bag_info(d: Diagnosis) -> tuple[str, dict[str, str]]:
+    """(ros_distro, custom_data) of the bag: its metadata.yaml's, else its first file's rosbag2 record's."""
+    info = d.metadata if d.metadata is not None else (_record_info(d.files[0].path) if d.files else {})
+    distro = info.get("ros_distro") if isinstance(info, dict) else None
+    custom = info.get("custom_data") if isinstance(info, dict) else None
+    custom = {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else {}
+    return (distro if isinstance(distro, str) else ""), custom
+
+
 def _channel_qos(channel: Any, fallback: list[dict[str, Any]]) -> list[dict[str, Any]]:
     text = (channel.metadata or {}).get("offered_qos_profiles", "")
     try:
@@ -100,8 +146,9 @@ def recover(path: Path, out: Path | None = None, compression: str = "zstd") -> R
         raise BagError(f"{out}: the recovered bag must not be written into the bag it recovers ({path})")
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise BagError(f"{out}: exists and is not an empty directory; choose another --out")
-    meta_qos = _meta_qos(first)
-    writer = BagWriter(out, compression=compression, library="huhr bag recover")
+    meta_qos, meta_hashes = _meta_qos(first), _meta_hashes(first)
+    distro, custom = _bag_info(first)
+    writer = BagWriter(out, compression=compression, library="huhr bag recover", ros_distro=distro, custom_data=custom)
     result = RecoverResult(out, problems=list(first.problems))
     types: dict[str, str] = {}
 
@@ -111,7 +158,9 @@ def recover(path: Path, out: Path | None = None, compression: str = "zstd") -> R
         if schema is None or schema.encoding != "ros2msg" or channel.message_encoding != "cdr":
             return None
         types[channel.topic] = schema.name
-        return writer.add_topic(channel.topic, schema.name, schema.data.decode(), _channel_qos(channel, meta_qos.get(channel.topic, [])))
+        qos = _channel_qos(channel, meta_qos.get(channel.topic, []))
+        type_hash = _channel_hash(channel, meta_hashes.get(channel.topic, ""))
+        return writer.add_topic(channel.topic, schema.name, schema.data.decode(), qos, type_hash)
 
     def sink(schema: Any, channel: Any, msg: Any) -> None:
         topic = topic_for(schema, channel)

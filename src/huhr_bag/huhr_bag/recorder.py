@@ -23,8 +23,15 @@ Parameters:
 | `chunk_size` | `1048576` | bytes (uncompressed) gathered before a chunk is compressed and written |
 | `flush_period` | `1.0` | s (steady clock): the chunk in progress is written at least this often; 0: only by size |
 
-As `ros2 bag record` does, a topic is subscribed to once it has a publisher, whose QoS is then
-known (publishers seen later add theirs to metadata.yaml). Log times are the node's clock: with
+As `ros2 bag record` does, a topic is subscribed to once it has a publisher, whose QoS and type
+description hash (`RIHS01_...`, from rclpy's endpoint info; empty when the publishers do not agree
+or give none) are then known; publishers seen later add theirs to metadata.yaml. Each message's
+publish time is the DDS source timestamp its publisher set, as rosbag2 writes it (under
+`use_sim_time` too: then it is wall time while the log time is sim time); where the middleware
+gives none, the header stamp of a stamped type, else the log time. Its sequence is 0, as rosbag2
+writes it. `ros_distro` in the metadata is `$ROS_DISTRO` (apt's setup.bash sets it); where it is
+unset (the PyPI wheels set nothing) it is written empty, as rosbag2 writes it, with a warning, since
+the distro cannot be told from the environment. Log times are the node's clock: with
 `use_sim_time`, /clock time. A message that comes before the first /clock message is held and
 written with that message's time, so that log times never jump back to 0 (a recorder restarted
 mid-run sees messages before /clock; `ros2 bag record --use-sim-time` drops them instead); held messages
@@ -36,6 +43,9 @@ those held for the first /clock (`held_messages`) go to /diagnostics at 1 Hz.
 
 from __future__ import annotations
 
+import inspect
+import json
+import os
 import signal
 import sys
 import time
@@ -53,6 +63,7 @@ from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.type_hash import TypeHash
 from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -119,8 +130,20 @@ class Schemas:
         text, _ = self.store.generate_msgdef(typename, ros_version=2)
         return text
 
+    def type_hash(self, typename: str) -> str:
+        """The type's ``RIHS01_...`` hash from the type description rosidl installs next to its
+        definition (``share/<pkg>/msg/<Name>.json``); ``""`` where there is none. For topics the
+        recorder writes itself, which have no publisher whose endpoint info says it."""
+        try:
+            pkg, kind, name = typename.split("/")
+            path = Path(get_package_share_directory(pkg)) / kind / f"{name}.json"
+            hashes = json.loads(path.read_text())["type_hashes"]
+        except (PackageNotFoundError, OSError, ValueError, KeyError, TypeError):
+            return ""
+        return next((h.get("hash_string", "") for h in hashes if h.get("type_name") == typename), "")
+
     def has_header(self, typename: str) -> bool:
-        """Whether the type's first field is a std_msgs/Header (its stamp is the publish time)."""
+        """Whether the type's first field is a std_msgs/Header (its stamp is the publish time where DDS gives none)."""
         fields = self.store.fielddefs[typename][1]
         return bool(fields) and fields[0][0] == "header" and fields[0][1][1] == "std_msgs/msg/Header"
 
@@ -153,6 +176,47 @@ def _qos_dict(qos: QoSProfile) -> dict[str, Any]:
         "liveliness_lease_duration": dur(qos.liveliness_lease_duration),
         "avoid_ros_namespace_conventions": False,
     }
+
+
+def type_hash_text(type_hash: TypeHash) -> str:
+    """``RIHS01_<hex>`` for a version-1 hash, ``""`` for an unset or unknown one (rosbag2's type_hash_to_string)."""
+    if type_hash.version != 1 or len(type_hash.value) != 32:
+        return ""
+    return f"RIHS01_{type_hash.value.hex()}"
+
+
+def topic_type_hash(infos: list[Any]) -> str:
+    """The type hash the publishers of a topic agree on, ``""`` when none gives one or two differ
+    (rosbag2_transport's type_description_hash_for_topic)."""
+    hashes = {type_hash_text(i.topic_type_hash) for i in infos} - {""}
+    return hashes.pop() if len(hashes) == 1 else ""
+
+
+def ros_distro() -> str:
+    """``$ROS_DISTRO``, ``""`` when unset (what rosbag2 then writes)."""
+    return os.environ.get("ROS_DISTRO", "")
+
+
+class _WithInfo:
+    """A subscription callback that takes ``(message, message_info)``.
+
+    rclpy passes the message info (a dict with ``source_timestamp``, ``received_timestamp``,
+    ``publication_sequence_number``, ``reception_sequence_number``) to a callback whose signature
+    takes two arguments. Its SingleThreadedExecutor calls ``callback(msg, info)``; the Jazzy
+    EventsExecutor (rclpy 7.1) calls ``callback((msg, info))``. This object declares the
+    two-argument signature and accepts both calls."""
+
+    __signature__ = inspect.Signature([
+        inspect.Parameter("msg", inspect.Parameter.POSITIONAL_ONLY),
+        inspect.Parameter("info", inspect.Parameter.POSITIONAL_ONLY),
+    ])
+
+    def __init__(self, on_message: Any) -> None:
+        self.on_message = on_message
+
+    def __call__(self, *args: Any) -> None:
+        msg, info = args if len(args) == 2 else args[0]
+        self.on_message(msg, info)
 
 
 # --- parameters ------------------------------------------------------------------------------
@@ -254,8 +318,8 @@ class Recorder(Node):
         self.finished = False
         self.clock_ns: int | None = None
         """The latest /clock time (sim time only); None until the first /clock message."""
-        self.held: list[tuple[_Recorded, bytes]] = []
-        """Messages that came before the first /clock (sim time only), with their topic."""
+        self.held: list[tuple[_Recorded, bytes, int]] = []
+        """Messages that came before the first /clock (sim time only), with their topic and source time."""
         if self.cfg.use_sim_time:
             self._subscribe_clock()
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -271,9 +335,12 @@ class Recorder(Node):
     # -- setup
     def _open_bag(self) -> BagWriter:
         cfg = self.cfg
+        distro = ros_distro()
+        if not distro:
+            self.get_logger().warning("ROS_DISTRO is not set: ros_distro in the bag's metadata is empty")
         return BagWriter(
             cfg.output, compression=cfg.compression, chunk_size=cfg.chunk_size, max_bag_size=cfg.max_bag_size,
-            max_bag_duration=cfg.max_bag_duration,
+            max_bag_duration=cfg.max_bag_duration, ros_distro=distro,
         )
 
     def _subscribe_clock(self) -> None:
@@ -307,7 +374,8 @@ class Recorder(Node):
         """Subscribe to the topics to record that have come up; add the QoS of new publishers of the recorded ones."""
         for name, types in self.get_topic_names_and_types():
             if name in self.topics:
-                self.bag.update_qos(name, [_qos_dict(i.qos_profile) for i in self.get_publishers_info_by_topic(name)])
+                infos = self.get_publishers_info_by_topic(name)
+                self.bag.update_topic(name, [_qos_dict(i.qos_profile) for i in infos], topic_type_hash(infos))
             elif name not in self.skipped and self._wants(name):
                 self._try_subscribe(name, types)
 
@@ -344,8 +412,10 @@ class Recorder(Node):
             durability=DurabilityPolicy.VOLATILE,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         )
-        topic = _Recorded(self.bag.add_topic(name, typename, text, offered), self.schemas.has_header(typename))
-        topic.subscription = self.create_subscription(cls, name, lambda data, t=topic: self.on_message(t, data), qos, raw=True)
+        entry = self.bag.add_topic(name, typename, text, offered, topic_type_hash(infos))
+        topic = _Recorded(entry, self.schemas.has_header(typename))
+        callback = _WithInfo(lambda data, info, t=topic: self.on_message(t, data, info))
+        topic.subscription = self.create_subscription(cls, name, callback, qos, raw=True)
         self.topics[name] = topic
         self.get_logger().info(f"subscribed to {name} [{typename}]")
 
@@ -356,21 +426,23 @@ class Recorder(Node):
             return
         self.clock_ns = stamp
         held, self.held = self.held, []
-        for topic, message in held:
-            self.write(topic, message, self.clock_ns)
+        for topic, message, source_ns in held:
+            self.write(topic, message, self.clock_ns, source_ns)
 
-    def on_message(self, topic: _Recorded, data: bytes) -> None:
+    def on_message(self, topic: _Recorded, data: bytes, info: dict[str, Any]) -> None:
         if self.finished:
             return
+        source_ns = int(info.get("source_timestamp") or 0)
         if self.cfg.use_sim_time and self.clock_ns is None:
-            self.held.append((topic, data))
+            self.held.append((topic, data, source_ns))
             return
         now = self.get_clock().now().nanoseconds
-        self.write(topic, data, now if self.clock_ns is None else max(now, self.clock_ns))
+        self.write(topic, data, now if self.clock_ns is None else max(now, self.clock_ns), source_ns)
 
-    def write(self, topic: _Recorded, data: bytes, log_ns: int) -> None:
-        """Write one message at log time ``log_ns``; its publish time is its header stamp, if any, else the log time."""
-        publish = cdr_stamp_ns(data) if topic.has_header else None
+    def write(self, topic: _Recorded, data: bytes, log_ns: int, source_ns: int = 0) -> None:
+        """Write one message at log time ``log_ns``. Its publish time is ``source_ns``, the DDS source
+        timestamp; where that is 0 (none given), its header stamp if it has one, else the log time."""
+        publish = source_ns or (cdr_stamp_ns(data) if topic.has_header else None)
         self.bag.write(topic.entry, log_ns, data, publish if publish is not None else log_ns)
 
     # -- diagnostics
@@ -398,8 +470,8 @@ class Recorder(Node):
         """Write what is held, close the bag and return the summary line; "" when already finished."""
         if self.finished:
             return ""
-        for topic, data in self.held:  # no /clock came: at the node's time (0), not lost
-            self.write(topic, data, self.get_clock().now().nanoseconds)
+        for topic, data, source_ns in self.held:  # no /clock came: at the node's time (0), not lost
+            self.write(topic, data, self.get_clock().now().nanoseconds, source_ns)
         self.held = []
         self.finished = True
         self.bag.close()

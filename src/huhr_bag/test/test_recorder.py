@@ -169,11 +169,12 @@ def check_mcap(bag: Path) -> None:
                 hips.append((message, decoded))
             elif channel.topic == FLOAT_TOPIC:
                 n_float += 1
-                assert message.publish_time == message.log_time  # no header
+                assert 0 < message.log_time - message.publish_time < 5_000_000_000  # the DDS source time, before reception
     assert n_float == N_FLOAT and len(hips) == N_HIP
     for i, (message, decoded) in enumerate(hips):
         assert list(decoded.effort) == efforts(i)
-        assert message.publish_time == stamp_ns(i)  # the header stamp
+        assert message.publish_time != stamp_ns(i)  # the DDS source time, not the header stamp
+        assert 0 < message.log_time - message.publish_time < 5_000_000_000
         assert message.log_time > 1_600_000_000 * 1_000_000_000  # wall (ROS) time of reception
 
 
