@@ -19,6 +19,6 @@ setup(
     extras_require={"test": ["pytest"]},
     entry_points={
         "console_scripts": ["recorder = huhr_bag.recorder:main"],
-        "huhr.commands": ["bag = huhr_bag.doctor:add_parser"],
+        "huhr.commands": ["bag = huhr_bag.cli:add_parser"],
     },
 )

@@ -21,7 +21,7 @@ import datetime
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import yaml
 from mcap.records import Metadata
@@ -29,9 +29,10 @@ from mcap.stream_reader import StreamReader
 
 from huhr_bag.errors import BagError, NotABagError
 from huhr_bag.scan import Diagnosis, diagnose
+from huhr_bag.scene import Derived
 from huhr_bag.writer import COMPRESSIONS, RECORD_KEY, RECORD_NAME, TYPE_HASH, BagWriter
 
-__all__ = ["BagError", "NotABagError", "RecoverResult", "doctor", "info_lines", "recover", "add_parser"]
+__all__ = ["BagError", "Derive", "NotABagError", "RecoverResult", "add_commands", "doctor", "info_lines", "recover"]
 
 HEALTHY, DAMAGED = 0, 1
 
@@ -64,6 +65,7 @@ class RecoverResult:
     skipped: Counter = field(default_factory=Counter)  # topic -> messages that could not be copied (no schema)
     files: list[str] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)  # of the input
+    derived: set[str] = field(default_factory=set)  # topics the ``derive`` hook added
 
 
 def _default_out(path: Path) -> Path:
@@ -135,8 +137,19 @@ def _channel_qos(channel: Any, fallback: list[dict[str, Any]]) -> list[dict[str,
     return list(qos) if isinstance(qos, list) else list(fallback)
 
 
-def recover(path: Path, out: Path | None = None, compression: str = "zstd") -> RecoverResult:
-    """Rewrite every intact message of the bag at ``path`` into a new bag (module docstring)."""
+class Derive(Protocol):
+    """A hook of ``recover`` that adds topics: their (name, type, ros2msg text, offered QoS), and after
+    each copied message the messages it derives from it (huhr_bag.scene_cmd)."""
+
+    def topics(self) -> list[tuple[str, str, str, list[dict[str, Any]]]]: ...
+
+    def __call__(self, topic: str, typename: str, msgdef: str, data: bytes, log_ns: int) -> list[Derived]: ...
+
+
+def recover(path: Path, out: Path | None = None, compression: str = "zstd", derive: Derive | None = None,
+            library: str = "huhr bag recover") -> RecoverResult:
+    """Rewrite every intact message of the bag at ``path`` into a new bag (module docstring); with
+    ``derive``, add what it derives, each at the log time of the message it comes from."""
     path = Path(path)
     if compression not in COMPRESSIONS:
         raise BagError(f"--compression must be one of {', '.join(COMPRESSIONS)}, got {compression!r}")
@@ -148,9 +161,12 @@ def recover(path: Path, out: Path | None = None, compression: str = "zstd") -> R
         raise BagError(f"{out}: exists and is not an empty directory; choose another --out")
     meta_qos, meta_hashes = _meta_qos(first), _meta_hashes(first)
     distro, custom = _bag_info(first)
-    writer = BagWriter(out, compression=compression, library="huhr bag recover", ros_distro=distro, custom_data=custom)
+    writer = BagWriter(out, compression=compression, library=library, ros_distro=distro, custom_data=custom)
     result = RecoverResult(out, problems=list(first.problems))
     types: dict[str, str] = {}
+    for name, typename, msgdef, qos in derive.topics() if derive is not None else ():
+        writer.add_topic(name, typename, msgdef, qos)
+        result.derived.add(name)
 
     def topic_for(schema: Any, channel: Any):
         if channel.topic in writer.topics:
@@ -169,6 +185,9 @@ def recover(path: Path, out: Path | None = None, compression: str = "zstd") -> R
             return
         writer.write(topic, msg.log_time, msg.data, msg.publish_time, msg.sequence)
         result.counts[channel.topic] += 1
+        for d in derive(channel.topic, topic.typename, topic.msgdef, msg.data, msg.log_time) if derive is not None else ():
+            writer.write(writer.topics[d.topic], msg.log_time, d.data, d.stamp_ns)
+            result.counts[d.topic] += 1
 
     def before_file(_p: Path) -> None:
         if writer.files[-1].count:
@@ -256,10 +275,8 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub: Any) -> None:
-    """Add ``huhr bag ...`` to the ``huhr`` command's subparsers."""
-    b = sub.add_parser("bag", help="check (doctor), repair (recover) or describe (info) a recorded bag")
-    bs = b.add_subparsers(dest="bag_command", required=True)
+def add_commands(bs: Any) -> None:
+    """Add ``doctor``, ``recover`` and ``info`` to the ``huhr bag`` subparsers (huhr_bag.cli)."""
     d = bs.add_parser("doctor", help="report what is damaged: exit 0 healthy, 1 damaged, 2 not a bag")
     d.add_argument("bag", help="bag directory or .mcap file")
     d.set_defaults(func=_cmd_doctor)

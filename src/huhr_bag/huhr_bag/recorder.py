@@ -10,11 +10,13 @@ SIGINT or SIGTERM it finishes the MCAP (summary, index, footer) and writes a ros
 `metadata.yaml`, so that the directory opens with `ros2 bag info`, rosbags' `AnyReader` and the
 mcap tools alike. Storage, splitting and what survives `kill -9`: huhr_bag.writer.
 
-Parameters:
+Parameters (the scene's topics: /robot_description, /tf_static, /tf, `<ns>/planes` and
+`<ns>/thrust_markers`, in the recorder's namespace; with `scene` true a live topic of one of those
+names is not recorded):
 
 | name | default | meaning |
 | --- | --- | --- |
-| `output` | (required) | bag directory; must not exist or be empty |
+| `output` | `huhr_YYYY_MM_DD-HH_MM_SS` | bag directory, must not exist or be empty (default: in the working directory) |
 | `topics` | `[]` | topics to record; empty: every topic in the graph, re-scanned every 0.5 s |
 | `include_unpublished_topics` | `false` | also subscribe to topics nobody publishes yet (`ros2 bag record --include-unpublished-topics`) |
 | `compression` | `zstd` | chunk compression: `zstd`, `lz4` or `none` |
@@ -22,6 +24,9 @@ Parameters:
 | `max_bag_duration` | `0.0` | split when a file spans this many seconds (`ros2 bag record -d`); 0: never |
 | `chunk_size` | `1048576` | bytes (uncompressed) gathered before a chunk is compressed and written |
 | `flush_period` | `1.0` | s (steady clock): the chunk in progress is written at least this often; 0: only by size |
+| `scene` | `false` | also write the 3-D scene derived from what is recorded (docs/scene.md); huhr run sets it |
+| `params_file` | the installed parameter file | the robot the scene's URDF and frames come from |
+| `scenario` | empty | scenario name or file of the plane markers; empty: none |
 
 As `ros2 bag record` does, a topic is subscribed to once it has a publisher, whose QoS and type
 description hash (`RIHS01_...`, from rclpy's endpoint info; empty when the publishers do not agree
@@ -70,7 +75,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from huhr_bag.errors import RecorderParameterError
 from huhr_bag.msgtools import message_class
+from huhr_bag.scene import Scene
 from huhr_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, MIN_CHUNK_SIZE, BagWriter, Topic
+from huhr_core.errors import HuhrError
+from huhr_core.params import default_params_file, load_params
+from huhr_core.scenario import load_scenario
 from huhr_ros.executors import make_executor
 from huhr_ros.msgs import cdr_stamp_ns
 
@@ -236,6 +245,12 @@ class RecorderConfig:
     chunk_size: int
     flush_period: float
     use_sim_time: bool
+    scene: bool = False
+    """Write the 3-D scene topics (huhr_bag.scene) derived from what is recorded."""
+    params_file: str = ""
+    """The robot parameter file the scene's URDF and frames come from."""
+    scenario: str = ""
+    """The scenario of the plane markers; empty: none."""
 
 
 def _number(node: Node, name: str, default: float, kind: type) -> Any:
@@ -261,10 +276,13 @@ def read_config(node: Node) -> RecorderConfig:
         max_bag_duration = _number(node, "max_bag_duration", 0.0, float)
         chunk_size = _number(node, "chunk_size", DEFAULT_CHUNK_SIZE, int)
         flush_period = _number(node, "flush_period", 1.0, float)
+        scene = bool(node.declare_parameter("scene", False).value)
+        params_file = str(node.declare_parameter("params_file", str(default_params_file())).value)
+        scenario = str(node.declare_parameter("scenario", "").value)
     except (ParameterException, TypeError, ValueError) as exc:
         raise RecorderParameterError(f"bad parameter: {exc}") from None
-    if not output:
-        raise RecorderParameterError("parameter 'output' is required (-p output:=DIR)")
+    if not output:  # as `ros2 bag record` names it (rosbag2_YYYY_MM_DD-HH_MM_SS), in the working directory
+        output = time.strftime("huhr_%Y_%m_%d-%H_%M_%S")
     if compression not in COMPRESSIONS:
         raise RecorderParameterError(f"compression must be one of {', '.join(COMPRESSIONS)}, got {compression!r}")
     if chunk_size < MIN_CHUNK_SIZE:
@@ -288,7 +306,23 @@ def read_config(node: Node) -> RecorderConfig:
         chunk_size=chunk_size,
         flush_period=flush_period,
         use_sim_time=bool(node.get_parameter("use_sim_time").value),
+        scene=scene,
+        params_file=params_file,
+        scenario=scenario,
     )
+
+
+def make_scene(cfg: RecorderConfig, namespace: str, store: Any) -> Scene | None:
+    """The scene of ``cfg`` (None with ``scene`` false); RecorderParameterError (one line) on a bad
+    parameter file or scenario."""
+    if not cfg.scene:
+        return None
+    try:
+        params = load_params(cfg.params_file)
+        scenario = load_scenario(cfg.scenario) if cfg.scenario else None
+    except HuhrError as exc:
+        raise RecorderParameterError(f"scene: {exc}") from None
+    return Scene(params, scenario, namespace, store=store)
 
 
 # --- the node --------------------------------------------------------------------------------
@@ -310,8 +344,12 @@ class Recorder(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME, namespace=NAMESPACE)
         self.cfg = read_config(self)
-        self.bag = self._open_bag()
         self.schemas = Schemas()
+        self.scene = make_scene(self.cfg, self.get_namespace(), self.schemas.store)
+        self.bag = self._open_bag()
+        self.derived: dict[str, Topic] = self._add_scene_topics()
+        """The scene topics written here (huhr_bag.scene), by name."""
+        self.scene_started = False
         self.topics: dict[str, _Recorded] = {}
         self.skipped: set[str] = set()
         """Topics that cannot be recorded (an unknown type): not tried again."""
@@ -333,6 +371,12 @@ class Recorder(Node):
         return self.bag.total
 
     # -- setup
+    def _add_scene_topics(self) -> dict[str, Topic]:
+        if self.scene is None:
+            return {}
+        return {name: self.bag.add_topic(name, typename, msgdef, qos, self.schemas.type_hash(typename))
+                for name, typename, msgdef, qos in self.scene.topics()}
+
     def _open_bag(self) -> BagWriter:
         cfg = self.cfg
         distro = ros_distro()
@@ -376,6 +420,10 @@ class Recorder(Node):
             if name in self.topics:
                 infos = self.get_publishers_info_by_topic(name)
                 self.bag.update_topic(name, [_qos_dict(i.qos_profile) for i in infos], topic_type_hash(infos))
+            elif name in self.derived and name not in self.skipped and self._wants(name):
+                self.skipped.add(name)
+                self.get_logger().warning(f"not recording the live {name}: this bag's {name} is derived (parameter scene; "
+                                          "set scene:=false to record a bringup's own)")
             elif name not in self.skipped and self._wants(name):
                 self._try_subscribe(name, types)
 
@@ -444,6 +492,20 @@ class Recorder(Node):
         timestamp; where that is 0 (none given), its header stamp if it has one, else the log time."""
         publish = source_ns or (cdr_stamp_ns(data) if topic.has_header else None)
         self.bag.write(topic.entry, log_ns, data, publish if publish is not None else log_ns)
+        if self.scene is not None:
+            self._write_scene(topic.entry.name, data, log_ns)
+
+    def _write_scene(self, name: str, data: bytes, log_ns: int) -> None:
+        """The scene's static messages before the first recorded one, then what ``name``'s message gives."""
+        assert self.scene is not None
+        derived = [] if self.scene_started else self.scene.static(log_ns)
+        self.scene_started = True
+        try:
+            derived += self.scene.derive(name, data)
+        except Exception as exc:  # a message the scene cannot read must not stop the recording
+            self.get_logger().error(f"scene: cannot derive from a {name} message: {exc!r}", throttle_duration_sec=5.0)
+        for d in derived:
+            self.bag.write(self.derived[d.topic], log_ns, d.data, d.stamp_ns)
 
     # -- diagnostics
     def publish_diagnostics(self) -> None:

@@ -21,7 +21,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from huhr_bag.doctor import add_parser, doctor, recover
+from huhr_bag.cli import add_parser
+from huhr_bag.doctor import doctor, recover
 from huhr_bag.scan import NotABagError, diagnose
 from huhr_bag.writer import BagWriter
 from huhr_core.command import main_with

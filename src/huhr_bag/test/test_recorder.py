@@ -190,7 +190,8 @@ def test_records_every_message(tmp_path: Path, discovery: bool, compression: str
 @pytest.mark.parametrize(
     ("params", "expect"),
     [
-        ((), "'output' is required"),
+        (("output:=/tmp/never_made_by_the_test", "scene:=true", "params_file:=/no/such/params.yaml"), "scene: /no/such/params.yaml"),
+        (("output:=/tmp/never_made_by_the_test", "scene:=true", "scenario:=no_such_scenario"), "scene: "),
         (("output:=/tmp/never_made_by_the_test", "compression:=bz2"), "compression must be"),
         (("output:=/tmp/never_made_by_the_test", "max_bag_size:=100"), "'max_bag_size' must be 0 or >= 4096 bytes"),
         (("output:=/tmp/never_made_by_the_test", "max_bag_duration:=-1.0"), "'max_bag_duration' must be >= 0"),

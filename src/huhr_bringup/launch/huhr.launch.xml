@@ -84,6 +84,7 @@
     </group>
     <node pkg="huhr_bag" exec="recorder" output="screen" if="$(var record)">
       <param name="output" value="$(var bag)"/>
+      <param name="scene" value="true"/>
       <param name="params_file" value="$(var params_file)"/>
       <param name="scenario" value="$(var scenario)"/>
       <param name="use_sim_time" value="$(var use_sim_time)"/>

@@ -93,13 +93,14 @@ _CONTROLLER_PARAMETERS = (
 )
 
 RECORDER = NodeSpec("recorder", RECORDER_MODULE, "huhr_bag", "recorder", inputs=(), outputs=())
-"""The recorder, as a node a launcher starts (it subscribes to every topic of the namespace)."""
+"""The recorder, as a node a launcher starts (it subscribes to every topic of the namespace, and
+writes the 3-D scene of the run: huhr_bag.scene)."""
 
 STACK: tuple[Launched, ...] = (
     Launched(BRIDGE, (_arg("params_file"), _arg("scenario"), Param("mode", "lockstep")), drivers=("sim",)),
     *(Launched(node, _CONTROLLER_PARAMETERS, params_from_file=True) for node in CONTROLLERS),
-    Launched(RECORDER, (Param("output", "bag", from_arg=True), _arg("params_file"), _arg("scenario"), _arg("use_sim_time")),
-             condition="record"),
+    Launched(RECORDER, (Param("output", "bag", from_arg=True), Param("scene", True), _arg("params_file"), _arg("scenario"),
+                        _arg("use_sim_time")), condition="record"),
 )
 """Everything a launcher starts, in start order."""
 
