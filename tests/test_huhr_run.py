@@ -52,7 +52,7 @@ def test_huhr_run_closes_the_loop_and_writes_kpis(tmp_path: Path) -> None:
     for topic in ("imu", "joint_states", "wall_distance", "gait_mode", "cpg_state", "hip_targets", "hip_efforts", "thrust"):
         assert counts[f"/huhr/{topic}"] == steps, (topic, counts)
     # ... and its 3-D scene (huhr_bag.scene; tests/test_scene.py checks it against the MJCF): a pose per ground
-    # truth message, the legs per joint reading, an arrow set per thrust command, the statics once
+    # truth message, the legs per joint reading, an arrow set per thrust command, the static ones once
     assert counts["/tf"] == counts["/huhr/sim/ground_truth"] + counts["/huhr/joint_states"] and counts["/tf"] >= 2 * steps
     assert counts["/huhr/thrust_markers"] == counts["/huhr/thrust"]
     assert [counts[t] for t in ("/tf_static", "/robot_description", "/huhr/planes")] == [1, 1, 1]

@@ -86,8 +86,8 @@ def test_the_scene_decodes_without_project_types(scene_bag: Path, recorded: dict
     assert len(recorded["/huhr/thrust_markers"]) == len(recorded["/huhr/thrust"]) and n > 200
     assert [len(recorded[t]) for t in ("/tf_static", "/robot_description", "/huhr/planes")] == [1, 1, 1]
     assert "<robot name=\"huhr\"" in recorded["/robot_description"][0][1].data
-    statics = {tf.child_frame_id: tf.header.frame_id for tf in recorded["/tf_static"][0][1].transforms}
-    assert statics == {"imu": "base_link", "range_sensor": "base_link", **{f"thruster_{j}": "base_link" for j in range(1, 9)}}
+    static_tfs = {tf.child_frame_id: tf.header.frame_id for tf in recorded["/tf_static"][0][1].transforms}
+    assert static_tfs == {"imu": "base_link", "range_sensor": "base_link", **{f"thruster_{j}": "base_link" for j in range(1, 9)}}
     seen: dict[str, int] = {}
     for path in sorted(scene_bag.glob("*.mcap")):
         with path.open("rb") as f:
@@ -109,7 +109,7 @@ def test_scene_messages_carry_their_sources_stamps(recorded: dict[str, list]) ->
 
 def test_world_to_thruster_3_is_the_mjcf_site(recorded: dict[str, list]) -> None:
     model, data = _mjcf_model()
-    statics = {tf.child_frame_id: _pose(tf) for tf in recorded["/tf_static"][0][1].transforms}
+    static_tfs = {tf.child_frame_id: _pose(tf) for tf in recorded["/tf_static"][0][1].transforms}
     truth = {_stamp(m.header): m for _, m in recorded["/huhr/sim/ground_truth"]}
     poses = {_stamp(tf.header): _pose(tf) for _, m in recorded["/tf"] for tf in m.transforms if tf.child_frame_id == "base_link"}
     stamps = sorted(poses)
@@ -117,7 +117,7 @@ def test_world_to_thruster_3_is_the_mjcf_site(recorded: dict[str, list]) -> None
     moved = []
     for stamp in (stamps[0], stamps[len(stamps) // 2], stamps[-1]):
         p_wb, r_wb = poses[stamp]
-        p_bt, r_bt = statics["thruster_3"]
+        p_bt, r_bt = static_tfs["thruster_3"]
         chain = p_wb + r_wb @ p_bt
         o = truth[stamp].pose.pose
         data.qpos[0:3] = [o.position.x, o.position.y, o.position.z]
