@@ -139,6 +139,15 @@ def test_it_uses_only_the_launch_xml_read_here(root: ET.Element) -> None:
     assert {"namespace", "params_file", "use_sim_time", "scenario", "driver"} <= set(names)
 
 
+def test_a_driver_params_file_goes_to_the_controllers_before_their_parameters(root: ET.Element) -> None:
+    started = evaluate(root, {"driver": "none", "driver_params": "/robot/mapping.yaml", "record": "false"})
+    assert all(n.params_files == ["/robot/mapping.yaml"] for n in started)
+    assert all(n.parameters["params_file"].endswith("huhr.params.yaml") for n in started)
+    for node in root.iter("node"):
+        tags = [p.get("from") is not None for p in node.findall("param")]
+        assert tags == sorted(tags, reverse=True), "a <param from> after a <param>: the file would win over the named ones"
+
+
 def test_it_is_installed_with_the_package() -> None:
     installed = Path(get_package_share_directory("huhr_bringup")) / "launch" / "huhr.launch.xml"
     assert installed.is_file(), "huhr.launch.xml is not installed (setup.py data_files; run `make build`)"
@@ -186,7 +195,7 @@ def test_with_the_sim_driver_it_starts_what_huhr_run_starts(root: ET.Element, tm
         if module == BRIDGE.module:  # huhr run's supervisor sets more (run.RUN_ONLY_BRIDGE_PARAMETERS)
             run_params = {k: v for k, v in run_params.items() if k not in run.RUN_ONLY_BRIDGE_PARAMETERS}
         assert node.parameters == run_params, f"{node.exec}: launch {node.parameters} != huhr run {run_params}"
-        from_file = [str(args["params_file"])] if stack.launched(module).params_from_file else []
+        from_file = [str(args["driver_params"])] if stack.launched(module).params_from_file else []
         assert node.params_files == from_file, node
 
 

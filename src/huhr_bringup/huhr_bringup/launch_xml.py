@@ -32,7 +32,7 @@ def _node(entry: stack.Launched, driver: str | None, indent: str) -> list[str]:
     condition = f" if={quoteattr(f'$(var {entry.condition})')}" if entry.condition else ""
     lines = [f'{indent}<node pkg="{entry.node.package}" exec="{entry.node.executable}" output="screen"{condition}>']
     if entry.params_from_file:
-        lines.append(f'{indent}  <param from="$(var params_file)"/>')
+        lines.append(f'{indent}  <param from="$(var driver_params)"/>')
     for p in entry.parameters:
         if driver is not None and driver not in p.drivers:
             continue

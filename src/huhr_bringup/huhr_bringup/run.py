@@ -570,7 +570,8 @@ def _quiesce(graph: Any, paused_at: int | None, data: dict[str, dict[int, Any]],
 def launch_args(params: Params, scenario: Scenario, out: Path, namespace: str) -> dict[str, Any]:
     """huhr run's values of the launch arguments (huhr_core.stack.ARGUMENTS): the simulated driver,
     sim time, and the bag ``OUT/bag``."""
-    return {"namespace": namespace, "driver": "sim", "params_file": params.source, "scenario": scenario.source,
+    return {"namespace": namespace, "driver": "sim", "params_file": params.source, "driver_params": params.source,
+            "scenario": scenario.source,
             "use_sim_time": True, "record": True, "bag": str(out / "bag")}
 
 

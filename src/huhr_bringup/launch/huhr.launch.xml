@@ -7,6 +7,7 @@
     <choice value="none"/>
   </arg>
   <arg name="params_file" default="$(find-pkg-share huhr_bringup)/config/huhr.params.yaml" description="the robot parameter file (ROS 2 params-file format): given to every node, and read by each as its parameters"/>
+  <arg name="driver_params" default="$(var params_file)" description="a ROS params file the controllers read after params_file: a real driver's mapping and sensor QoS"/>
   <arg name="scenario" default="paper" description="scenario name (paper, slope45, ...) or file: the planes the robot walks on"/>
   <arg name="use_sim_time" default="$(equals $(var driver) sim)" description="use /clock: true with the bridge, which publishes it; a real driver's clock is usually the system clock"/>
   <arg name="record" default="true" description="record every topic of the namespace to an MCAP bag (huhr_bag's recorder)"/>
@@ -20,7 +21,7 @@
         <param name="mode" value="lockstep"/>
       </node>
       <node pkg="huhr_cpg" exec="mode_switcher_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
@@ -28,7 +29,7 @@
         <param name="diagnostics_period" value="0.2"/>
       </node>
       <node pkg="huhr_cpg" exec="cpg_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
@@ -36,7 +37,7 @@
         <param name="diagnostics_period" value="0.2"/>
       </node>
       <node pkg="huhr_cpg" exec="hip_pd_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
@@ -44,7 +45,7 @@
         <param name="diagnostics_period" value="0.2"/>
       </node>
       <node pkg="huhr_allocator" exec="allocator_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
@@ -54,28 +55,28 @@
     </group>
     <group if="$(equals $(var driver) none)">
       <node pkg="huhr_cpg" exec="mode_switcher_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
         <param name="diagnostics_period" value="0.2"/>
       </node>
       <node pkg="huhr_cpg" exec="cpg_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
         <param name="diagnostics_period" value="0.2"/>
       </node>
       <node pkg="huhr_cpg" exec="hip_pd_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>
         <param name="diagnostics_period" value="0.2"/>
       </node>
       <node pkg="huhr_allocator" exec="allocator_node" output="screen">
-        <param from="$(var params_file)"/>
+        <param from="$(var driver_params)"/>
         <param name="params_file" value="$(var params_file)"/>
         <param name="scenario" value="$(var scenario)"/>
         <param name="use_sim_time" value="$(var use_sim_time)"/>

@@ -49,6 +49,8 @@ ARGUMENTS: tuple[Arg, ...] = (
         DRIVERS),
     Arg("params_file", "$(find-pkg-share huhr_bringup)/config/huhr.params.yaml",
         "the robot parameter file (ROS 2 params-file format): given to every node, and read by each as its parameters"),
+    Arg("driver_params", "$(var params_file)",
+        "a ROS params file the controllers read after params_file: a real driver's mapping and sensor QoS"),
     Arg("scenario", "paper", "scenario name (paper, slope45, ...) or file: the planes the robot walks on"),
     Arg("use_sim_time", "$(equals $(var driver) sim)",
         "use /clock: true with the bridge, which publishes it; a real driver's clock is usually the system clock"),
@@ -75,9 +77,10 @@ def _arg(name: str, **kw: Any) -> Param:
 
 @dataclass(frozen=True)
 class Launched:
-    """A node a launcher starts: its graph entry, parameters, whether it takes ``params_file`` as a
-    ROS params file too (``--params-file``: the robot keys, and any section for its node), the
-    drivers it runs with and the boolean argument that must hold (else always)."""
+    """A node a launcher starts: its graph entry, parameters, whether it takes the ``driver_params``
+    argument as a ROS params file (``--params-file``, before its parameters: the robot keys, a driver
+    mapping, any section for its node), the drivers it runs with and the boolean argument that must
+    hold (else always)."""
 
     node: NodeSpec
     parameters: tuple[Param, ...]
