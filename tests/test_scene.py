@@ -168,3 +168,25 @@ def test_add_tf_refuses_a_bag_that_has_a_scene_and_names_it(scene_bag: Path, tmp
     out = capsys.readouterr()
     assert "already has" in out.out + out.err and "/tf" in out.out + out.err and "Traceback" not in out.err
     assert main_with([add_parser], ["bag", "add-tf", str(tmp_path / "nothing")]) == 2
+
+
+def test_a_drivers_odometry_gives_odom_to_base_link_and_one_parent_only() -> None:
+    """On a robot there is no ground truth: a driver's ``odom`` (nav_msgs/Odometry) gives its own
+    parent -> child; once the pose comes from one topic, another Odometry topic is not used too."""
+    params = load_params(GOLDEN / "params.yaml")
+    s = scene.Scene(params, None, "/robot")
+    store = s.store
+
+    def odom(frame: str, x: float, stamp_ns: int) -> bytes:
+        msg = s._new("nav_msgs/msg/Odometry", header=s._header(stamp_ns, frame), child_frame_id="base_link")
+        msg.pose.pose.position.x = x
+        msg.pose.pose.orientation.w = 1.0
+        return bytes(store.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
+
+    (tf,) = s.derive("/robot/odom", odom("odom", 1.5, 7_000_000_000))
+    assert tf.topic == "/tf" and tf.stamp_ns == 7_000_000_000
+    (t,) = store.deserialize_cdr(tf.data, "tf2_msgs/msg/TFMessage").transforms
+    assert (t.header.frame_id, t.child_frame_id, t.transform.translation.x) == ("odom", "base_link", 1.5)
+    assert s.derive("/robot/sim/ground_truth", odom("world", 0.0, 7_000_000_000)) == []
+    assert s.derive("/huhr/odom", odom("odom", 1.0, 0)) == []  # another robot's namespace
+    assert [d.topic for d in s.static(0)] == ["/robot_description", "/tf_static"]  # no scenario: no planes
