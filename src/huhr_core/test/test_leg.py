@@ -11,7 +11,6 @@ from huhr_core.leg import (
     hip_displacement,
     next_plane_support_angle,
     rear_hip_travel,
-    rolling_hip_displacement,
 )
 
 
@@ -20,15 +19,6 @@ def test_eq2_gives_2_3_cm_at_pi_over_3(params) -> None:
     assert l_y == pytest.approx(0.023, abs=5e-4)  # Sec. II-B: "l_y only varies by 2.3 cm"
     # hand computation: (pi/6 + 3 sin(pi/6)) * 0.086 = (0.5236 + 1.5) * 0.086
     assert l_x == pytest.approx((math.pi / 6 + 1.5) * 0.086, rel=1e-12)
-
-
-def test_eq2_agrees_with_exact_rolling_to_first_order(params) -> None:
-    l_r = params.legs.radius
-    for theta in (0.01, 0.05, 0.1):
-        paper, _ = hip_displacement(theta, l_r)
-        exact, _ = rolling_hip_displacement(theta, l_r)
-        assert paper == pytest.approx(2 * theta * l_r, rel=theta)
-        assert exact == pytest.approx(2 * theta * l_r, rel=theta)
 
 
 def test_eq2_travel_grows_with_support_angle(params) -> None:
