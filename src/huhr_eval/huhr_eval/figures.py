@@ -1,20 +1,25 @@
 """Figures of a run, in the layout of the paper's Figs. 13-16, and beyond (evaluation: ground truth allowed).
 
 ``write_figures`` writes the paper's four (fig13_trajectory, fig14_yaw_pitch, fig15_hip_targets,
-fig16_thrusts); ``write_contact_figure`` the normal force, its friction margin and the slip per
-leg; ``write_saturation_figure`` the thrust use and saturation per thruster. Each takes a run's
-per-step arrays (an in-process Trace, or run.npz of ``huhr run``) with ``heading`` and ``pitch``
-(ground truth) added for Fig. 14.
+fig16_thrusts); ``write_sec4_figures`` three more beside them, of what huhr_eval.sec4 compares
+(fig_sec4_transition, fig_sec4_stance, fig_sec4_thrust_split); ``write_contact_figure`` the normal
+force, its friction margin and the slip per leg; ``write_saturation_figure`` the thrust use and
+saturation per thruster. Each takes a run's per-step arrays (an in-process Trace, or run.npz of
+``huhr run``) with ``heading`` and ``pitch`` (ground truth) added for Fig. 14.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from huhr_core.mode import TRANSITION
+
+if TYPE_CHECKING:
+    from huhr_eval.sec4 import Series
 
 DPI = 90
 
@@ -239,3 +244,101 @@ def write_saturation_figure(trace, out: Path, limit: float) -> Path:
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
+
+
+def _window(t: np.ndarray, s: Series, before: float, after: float) -> tuple[float, float]:
+    """Time range around the first transition (c1 - before to settle + after); the whole run without one."""
+    if s.c1 is None:
+        return float(t[0]), float(t[-1])
+    end = t[s.settle] if s.settle is not None else t[-1]
+    return max(float(t[0]), float(t[s.c1]) - before), min(float(t[-1]), float(end) + after)
+
+
+def write_sec4_figures(trace, out: Path, s: Series, paper_transition_s: float, band: float, theta_s0: float) -> list[Path]:
+    """Sec. IV beside the paper (huhr_eval.sec4; ``s`` its Series of the run):
+
+    - fig_sec4_transition.png: the plane angle through the transition, with the paper's ramp of
+      ``paper_transition_s`` from c1 (Fig. 14), and the roll (16) against +-``band``;
+    - fig_sec4_stance.png: the stance windows of legs 1, 2, 5, 6 in hip angle (Fig. 15): per window
+      a bar from touchdown (theta_c) to lift-off (theta_f), q_d - pi, its mean a dot, and the floor's
+      window +-``theta_s0`` / 2;
+    - fig_sec4_thrust_split.png: the thrust pressing the body onto its plane from T1-T4 and from
+      T5-T8, and the pitch moment of T1-T4 (Fig. 16)."""
+    plt = _plt()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t = np.asarray(trace.t, dtype=float)
+    paths = []
+
+    lo, hi = _window(t, s, 4.0, 6.0)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    a1.plot(t, s.plane_angle, label="plane angle of the body (ground truth)")
+    for k, p in enumerate(sorted({s.pitch_from, s.pitch_to})):
+        a1.axhline(p, color="k", lw=0.8, ls=":", label="plane pitches" if k == 0 else None)
+    if s.c1 is not None:
+        t1 = float(t[s.c1])
+        a1.plot([t1, t1 + paper_transition_s], [s.pitch_from, s.pitch_to], "r--", lw=1.2,
+                label=f"paper: {paper_transition_s:g} s from c1 (Fig. 14)")
+    a1.set_ylabel("pitch (rad)")
+    a1.set_title("(a) pitch through the transition", fontsize=9)
+    a2.plot(t, s.roll, color="C2", label="roll about the body's forward axis")
+    a2.plot(t, np.full_like(t, band), ls="--", color="0.5", lw=0.8, label=f"+-{band:g} rad")
+    a2.plot(t, np.full_like(t, -band), ls="--", color="0.5", lw=0.8)
+    a2.set_ylabel("roll (rad)")
+    a2.set_xlabel("time (s)")
+    a2.set_title("(b) roll, which (16) damps", fontsize=9)
+    for a in (a1, a2):
+        _shade(a, t, trace.mode)
+        a.set_xlim(lo, hi)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    paths.append(out / "fig_sec4_transition.png")
+    fig.savefig(paths[-1], dpi=DPI)
+    plt.close(fig)
+
+    lo, hi = _window(t, s, 10.0, 10.0)
+    legs = (0, 1, 4, 5)
+    fig, axes = plt.subplots(len(legs), 1, figsize=(9, 7), sharex=True, sharey=True)
+    for ax, leg in zip(axes, legs):
+        mine = [w for w in s.windows if w.leg == leg]
+        mid = np.array([0.5 * (t[w.start] + t[w.end - 1]) for w in mine])
+        ax.vlines(mid, [w.touchdown for w in mine], [w.liftoff for w in mine], color="C0", lw=2.5,
+                  label="stance window: theta_c to theta_f")
+        ax.plot(mid, [w.mean for w in mine], "k.", ms=5, label="its mean (-Delta theta of (9))")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.axhline(-theta_s0 / 2, color="0.5", ls="--", lw=0.8, label="floor window +-theta_s0/2")
+        ax.axhline(theta_s0 / 2, color="0.5", ls="--", lw=0.8)
+        ax.set_ylabel(f"leg {leg + 1}\nq_d - pi (rad)", fontsize=8)
+        _shade(ax, t, trace.mode)
+        ax.grid(alpha=0.3)
+    axes[0].set_xlim(lo, hi)
+    axes[0].set_title("stance windows in hip angle: legs 1, 2 shift down, 5, 6 up in the transition (Fig. 15)", fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, ncol=4, loc="lower center")
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout(rect=(0.0, 0.04, 1.0, 1.0))
+    paths.append(out / "fig_sec4_stance.png")
+    fig.savefig(paths[-1], dpi=DPI)
+    plt.close(fig)
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    a1.plot(t, s.press_vertical, lw=0.7, label="T1-T4 (vertical)")
+    a1.plot(t, s.press_lateral, lw=0.7, label="T5-T8 (lateral)")
+    a1.axhline(0.0, color="k", lw=0.6)
+    a1.set_ylabel("thrust onto the plane (N)")
+    a1.set_title("(a) thrust pressing the body onto the plane it is judged on (the next one from c1)", fontsize=9)
+    a2.plot(t, s.moment_vertical, lw=0.7, color="C3", label="T1-T4")
+    a2.axhline(0.0, color="k", lw=0.6)
+    a2.set_ylabel("pitch moment (N m)")
+    a2.set_xlabel("time (s)")
+    a2.set_title("(b) pitch moment of the vertical thrusters, nose up positive", fontsize=9)
+    for a in (a1, a2):
+        _shade(a, t, trace.mode)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, ncol=3, loc="best")
+    fig.tight_layout()
+    paths.append(out / "fig_sec4_thrust_split.png")
+    fig.savefig(paths[-1], dpi=DPI)
+    plt.close(fig)
+    return paths

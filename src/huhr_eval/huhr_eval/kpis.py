@@ -20,6 +20,7 @@ and ``huhr run``: the table with the plant and the timing, ``kpis.json``, ``timi
 | yaw_step_error_rad | after the last operator yaw command + 10 s: mean |heading error| (yaw_step) |
 | fell_off | the robot ended more than 0.5 m from every plane |
 | success | reached and climbed the last plane, did not fall off, and met every ``expect`` bound |
+| sec4_* | Sec. IV of the paper figure by figure (huhr_eval.sec4): after the keys above, which they leave alone |
 """
 
 from __future__ import annotations
@@ -37,11 +38,12 @@ from huhr_core.attitude import body_attitude, plane_heading, plane_normal
 from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import Params
 from huhr_core.scenario import Scenario
-from huhr_eval import figures
+from huhr_eval import figures, sec4
 
 YAW_BAND = 0.2
 FALL_DISTANCE = 0.5
-LOWER_IS_BETTER = {"yaw_error_final_rad", "transition_duration_s", "max_stance_slip_ratio", "yaw_step_error_rad", "yaw_converge_s"}
+LOWER_IS_BETTER = {"yaw_error_final_rad", "transition_duration_s", "max_stance_slip_ratio", "yaw_step_error_rad", "yaw_converge_s",
+                   *sec4.LOWER_IS_BETTER}
 
 
 def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -124,16 +126,20 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
     ]
     k["fell_off"] = bool(min(distances) > FALL_DISTANCE)
 
+    s4 = sec4.compute(run, params, scenario.pitches, error, k["yaw_converge_s"])
+
     failures = [] if reached else ["did not reach the last plane"]
     if k["fell_off"]:
         failures.append("fell off")
     for key, bound in scenario.expect:
-        value = k.get(key, math.nan)
+        value = k.get(key, s4.get(key, math.nan))
         ok = value <= bound if key in LOWER_IS_BETTER else value >= bound
         if not (isinstance(value, float) and math.isfinite(value) and ok):
             failures.append(f"{key} = {value:.3g} (bound {bound:g})")
     k["failures"] = failures
     k["success"] = not failures
+    k.update(s4)
+    k["sec4_failures"] = sec4.failures(k, params, scenario.pitches, sec4.paper_end())
     return k
 
 
@@ -162,11 +168,19 @@ def evaluate(run: Any, params: Params, scenario: Scenario, out: Path, *, plant: 
     """The evaluation of a run, in-process (``huhr sim``) or on the stack (``huhr run``): the KPI table
     (``compute``) with the plant's name, ``wall_time_s`` and ``real_time_factor`` (``sim_s`` of sim time
     over ``wall_s``), then ``extra``; writes it (``write_tables``) and the paper's figures
-    (huhr_eval.figures.write_figures: ``run`` has the ``heading`` and ``pitch`` that Fig. 14 plots)."""
+    (huhr_eval.figures.write_figures: ``run`` has the ``heading`` and ``pitch`` that Fig. 14 plots)
+    and those of Sec. IV (``sec4_figures``)."""
     table = compute(run, params, scenario)
     table["plant"] = plant
     table["wall_time_s"] = wall_s
     table["real_time_factor"] = sim_s / wall_s
     table.update(extra or {})
     write_tables(out, table)
-    return Evaluation(table, figures.write_figures(run, out, scenario.starts))
+    return Evaluation(table, figures.write_figures(run, out, scenario.starts) + sec4_figures(run, params, scenario, table, out))
+
+
+def sec4_figures(run: Any, params: Params, scenario: Scenario, table: Mapping[str, Any], out: Path) -> list[Path]:
+    """The figures of Sec. IV beside the paper's (huhr_eval.figures.write_sec4_figures) of a run
+    whose KPI table (``compute``) is ``table``."""
+    s = sec4.series(run, params, scenario.pitches, float(table["yaw_converge_s"]))
+    return figures.write_sec4_figures(run, out, s, sec4.PAPER_TRANSITION_S, sec4.PAPER_YAW_BAND_RAD, params.gait.theta_s0)

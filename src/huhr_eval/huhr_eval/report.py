@@ -15,8 +15,11 @@ and writes into ``RUN_DIR/report/`` (or ``--out``):
   pictures (headless; huhr_eval.snapshots) of the robot posed from the recorded ground truth
   and hip angles, in the middle of the floor phase, of the first transition, and at the end;
   with ``--gif`` also ``run.gif`` (40 frames, 4x real time);
+- ``fig_sec4_transition.png``, ``fig_sec4_stance.png``, ``fig_sec4_thrust_split.png``: what the
+  "Sec. IV, figure by figure" table compares (huhr_eval.figures.write_sec4_figures);
 - ``report.md``: the KPI table side by side with the paper's results (Sec. IV: yaw error within
-  +-0.2 rad, a 6 s transition starting at 34 s, 1.8 m climbed) and the scenario's bounds, then the
+  +-0.2 rad, a 6 s transition starting at 34 s, 1.8 m climbed) and the scenario's bounds; the
+  "Sec. IV, figure by figure" table (huhr_eval.sec4: figure, what, paper, ours, pass/fail); then the
   figures with what the paper's show.
 
 The scenario and parameter file are ``--scenario`` / ``--params``, else the copies ``huhr run``
@@ -41,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from huhr_core.errors import HuhrError
+from huhr_eval import sec4
 
 REQUIRED = ("t", "position", "orientation", "mode", "wall_index", "desired_yaw", "q", "q_desired", "stance",
             "in_contact", "normal_force", "tangential_force", "slip", "thrust", "saturated")
@@ -48,11 +52,11 @@ ARRAY_FILES = ("run.npz", "trace.npz")
 GIF_FRAMES = 40
 SNAPSHOT_TIMEOUT_S = 300
 
-PAPER = {  # Sec. IV of the paper (shared/notes/paper-notes.md section 9)
-    "yaw_error_final_rad": ("within +-0.2 rad", 0.2, "le"),
-    "transition_start_s": ("34 s", 34.0, None),
-    "transition_duration_s": ("6 s", 6.0, "le"),
-    "climb_height_m": ("1.8 m up the wall", 1.8, "ge"),
+PAPER = {  # Sec. IV of the paper, as huhr_eval.sec4 cites it (shared/notes/paper-notes.md section 9)
+    "yaw_error_final_rad": (f"within +-{sec4.PAPER_YAW_BAND_RAD:g} rad", sec4.PAPER_YAW_BAND_RAD, "le"),
+    "transition_start_s": (f"{sec4.PAPER_C1_S:g} s", sec4.PAPER_C1_S, None),
+    "transition_duration_s": (f"{sec4.PAPER_TRANSITION_S:g} s", sec4.PAPER_TRANSITION_S, "le"),
+    "climb_height_m": (f"{sec4.PAPER_CLIMB_M:g} m up the wall", sec4.PAPER_CLIMB_M, "ge"),
 }
 ROWS = (
     ("yaw_error_final_rad", "yaw error on the floor (mean over the last 5 s before the wall)", "rad"),
@@ -187,6 +191,16 @@ def kpi_table(table: dict[str, Any], scenario: Any) -> list[str]:
     return lines
 
 
+def sec4_table(table: dict[str, Any], params: Any, scenario: Any) -> list[str]:
+    """The markdown "Sec. IV, figure by figure" table (huhr_eval.sec4.rows): figure, what, paper, ours, pass/fail."""
+    lines = ["| figure | what | paper | ours | pass/fail |", "| --- | --- | --- | ---: | --- |"]
+    for r in sec4.rows(table, params, scenario.pitches, sec4.paper_end()):
+        verdict = "**fail**" if r.verdict == "fail" else r.verdict
+        cells = (r.figure, r.what, r.paper, r.ours, verdict)
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return lines
+
+
 def _render_snapshots(npz: Path, params: Any, scenario: Any, steps: list[tuple[str, int]], out: Path, gif: bool) -> tuple[list[Path], str]:
     """Run huhr_eval.snapshots in a child (MuJoCo picks its GL at import): osmesa, then egl."""
     args = [sys.executable, "-m", "huhr_eval.snapshots", "--run", str(npz), "--scenario", scenario.source,
@@ -236,6 +250,7 @@ def write_report(run_dir: Path, params: Any = None, scenario: Any = None, out: P
     run.heading = kpis.ground_truth_heading(run, scenario)
     run.pitch = np.array([body_attitude(q, 0.0).pitch for q in run.orientation])
     paths = figures.write_figures(run, out, scenario.starts, pitches=scenario.pitches)
+    paths += kpis.sec4_figures(run, params, scenario, table, out)
     paths.append(figures.write_contact_figure(run, out, params.allocation.mu))
     paths.append(figures.write_saturation_figure(run, out, params.thrusters.limit))
 
@@ -271,6 +286,13 @@ def _markdown(run_dir: Path, npz: Path, run: SimpleNamespace, params: Any, scena
     lines += kpi_table(table, scenario)
     failures = table.get("failures", [])
     lines += ["", "Not met: " + "; ".join(failures) if failures else "Every bound of the scenario is met.", ""]
+    lines += ["## Sec. IV, figure by figure", "",
+              "Each figure of the paper's experiment (Sec. IV), what its text says, and this run beside it "
+              "(huhr_eval.sec4; the paper's plots are not at hand, so a row without a number in the text "
+              "judges against the equation or band it names).", ""]
+    lines += sec4_table(table, params, scenario)
+    failing = [r for r in sec4.rows(table, params, scenario.pitches, sec4.paper_end()) if r.verdict == "fail"]
+    lines += ["", f"{len(failing)} row(s) fail." if failing else "Every row with a value passes.", ""]
     figs = [
         ("Fig. 13: trajectory", "fig13_trajectory.png",
          "The paper's Fig. 13: the robot walks across the floor, turns to the wall and climbs it; here in 3-D, "
@@ -281,6 +303,15 @@ def _markdown(run_dir: Path, npz: Path, run: SimpleNamespace, params: Any, scena
         ("Fig. 15: desired hip angles", "fig15_hip_targets.png",
          "The paper's Fig. 15: the desired hip angles q_d (mod 2 pi), periodic while climbing, aperiodic in the transition."),
         ("Fig. 16: thruster inputs", "fig16_thrusts.png", "The paper's Fig. 16: the eight thruster inputs T1..T8."),
+        ("Sec. IV: pitch and roll through the transition", "fig_sec4_transition.png",
+         f"Fig. 14's pitch beside the paper's {sec4.PAPER_TRANSITION_S:g} s ramp from c1 (dashed red), and the roll "
+         f"that (16) damps against +-{sec4.PAPER_YAW_BAND_RAD:g} rad."),
+        ("Sec. IV: stance windows of legs 1, 2, 5, 6", "fig_sec4_stance.png",
+         "Fig. 15 read as the paper's text does: each stance window in hip angle, from touchdown theta_c to lift-off "
+         "theta_f (q_d - pi); in the transition those of legs 1, 2 move down, those of 5, 6 up, by -Delta theta_i of (9)."),
+        ("Sec. IV: thrust split", "fig_sec4_thrust_split.png",
+         "Fig. 16 read as the paper's text does: the thrust pressing the body onto its plane from T1-T4 and from T5-T8 "
+         "(both in the transition, T1-T4 alone on the wall), and the pitch moment of T1-T4 (positive on the wall)."),
         ("Beyond the paper: contacts", "fig_contacts.png",
          f"Normal force, friction margin 1 - |f_t| / (mu N) with mu = {params.allocation.mu:g} (0: at the friction "
          "limit), and slip speed, per leg in stance."),
