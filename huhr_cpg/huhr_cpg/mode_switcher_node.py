@@ -6,7 +6,7 @@
 For each ``imu`` stamped t_k it computes huhr_core.mode.ModeSwitcher.update(t_k, theta, d) and
 publishes ``gait_mode`` stamped t_k: theta is the body pitch of the IMU orientation, d the
 ``wall_distance`` stamped t_k. When no range sensor is present (no publisher on wall_distance,
-or ``use_range`` false) d is None and c1 falls back to the pitch-rise detector of Sec. IV; a
+``use_range`` false, or the parameter file's ``switching.use_range`` 0) d is None and c1 falls back to the pitch-rise detector of Sec. IV; a
 rejected (NaN) range also gives None for that step. The planes come from the scenario.
 
 Safe state (huhr_ros.watchdog, ``safety.watchdog_timeout``): while ``imu`` is silent each step,
@@ -24,7 +24,9 @@ Parameters:
   scenario (string, read-only, default "paper"): scenario name or file; its plane pitches.
   resume_from (string, read-only, default ""): a resume file (huhr_core.resume.write_mode, the last
               GaitMode) to start from: ``huhr run`` gives one to a restarted mode switcher.
-  use_range (bool, read-only, default true): use wall_distance when it has a publisher.
+  use_range (bool, read-only, default true): subscribe to wall_distance and use it when it has a publisher.
+              The robot parameter ``switching.use_range`` 0 (settable at runtime) leaves the samples unused
+              (huhr_core.mode.ModeSwitcher.update): a params file or overlay alone selects the pitch rise.
   imu_rotation, imu_frame_id: the IMU's mounting (huhr_ros.mapping, docs/driver-contract.md#joint-and-imu-mapping;
               default identity, base_link): an imu of another frame_id is rejected, and the orientation
               is turned into base_link's before the pitch is taken.
@@ -83,7 +85,8 @@ class ModeSwitcherNode(ControllerNode):
         self._last: GaitMode | None = None
         self.get_logger().info(
             f"scenario {self.scenario.name!r} ({len(self.scenario.planes)} planes), "
-            f"c1 from {'wall_distance, else ' if self.use_range else ''}the pitch rise; params {self.robot.file}"
+            f"c1 from {'wall_distance, else ' if self.use_range and self.params.switching.use_range else ''}the pitch rise; "
+            f"params {self.robot.file}"
             + (f"; driver mapping: {mapped}" if (mapped := describe(self.mapping, joints=False)) else ""))
 
     def _on_params(self, params: Params) -> None:

@@ -72,6 +72,8 @@
       max_desired_yaw: 12.5664        # rad, |desired_yaw| accepted up to two turns (then wrapped); 1e9 is a mistake, rejected; chosen
       desired_yaw_rate: 0.5           # rad/s, slew of a commanded heading change (a step of 0.4 rad takes 0.8 s), chosen
       timing: 1                       # timing law of (14)/(18): 0 = the paper's sin(pi/2 u); 1 = uniform in phase, constant stance speed, chosen (docs/decisions.md, "Against stance slip")
+      stance_hold: 1                  # 1 = theta_s of (19)/(11) taken at touchdown and held over the stance; 0 = (14) as printed, theta_s re-evaluated every step (paper Sec. III-A); chosen: a heading correction moved the target of a leg on the ground (docs/decisions.md, "Against stance slip")
+      swing_average: 1                # 1 = theta_t = 2 pi - (theta_s + theta_s,next)/2 + k Delta theta, the swing lands on the next stance; 0 = the paper's theta_t = 2 pi - theta_s + k Delta theta (after (14)); chosen (docs/decisions.md, "Against stance slip")
     control:
       period: 0.02                    # s, control step, paper
       k_phi: 10.0                     # k_phi of (16), N m/rad, paper
@@ -92,6 +94,7 @@
       pitch_rise_fraction: 0.5        # -, the pitch-rise threshold is at most this fraction of the next plane's change in pitch (0.087 rad at 10 deg), chosen
       middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
       rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen
+      use_range: 1                    # 1 = c1 of (21) from the forward range where a range sensor is present; 0 = the pitch-rise detector alone, as the paper detects the wall (Sec. IV); chosen (docs/decisions.md, "The equations as printed")
     safety:
       watchdog_timeout: 0.1           # s of sim time without imu/joint_states: controllers go to the safe state, chosen
       command_timeout: 0.1            # s without hip_efforts/thrust: the driver holds the legs and the thrust, chosen

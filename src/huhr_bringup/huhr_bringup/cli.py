@@ -3,6 +3,7 @@
     huhr params [FILE]            check the parameter file and print every value with its unit
     huhr scenario NAME|FILE       check a scenario and print its planes
     huhr sim [--scenario S]       closed loop in one process: huhr_core + MuJoCo, no DDS
+                                  (sim, run, seeds: --params-overlay FILE|PROFILE puts some keys over the file)
     huhr demo [--out DIR]         the same on the paper's experiment
     huhr run --scenario S --out D the bridge, the four nodes and the recorder as processes (lockstep)
     huhr replay BAG               fresh controller nodes on a bag's sensors; compare their outputs with it
@@ -33,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from huhr_core.command import dispatch
-from huhr_core.params import load_params, parameter_specs
+from huhr_core.params import load_params, parameter_specs, write_params
 from huhr_core.scenario import load_scenario
 from huhr_eval import kpis
 from huhr_eval.report import write_report
@@ -41,7 +42,7 @@ from huhr_sim_bridge.plant import load_plant
 
 
 def _cmd_params(args: argparse.Namespace) -> int:
-    p = load_params(args.file)
+    p = load_params(args.file, overlay=args.params_overlay)
     print(f"{p.source}: OK")
     specs = parameter_specs()
     for key, spec in specs.items():
@@ -68,7 +69,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 def _cmd_sim(args: argparse.Namespace) -> int:
     from huhr_eval import inprocess  # MuJoCo: about 1 s to import, which `huhr --help` and `huhr params` do not need
 
-    params = load_params(args.params)
+    params = load_params(args.params, overlay=args.params_overlay)
     scenario = load_scenario(args.scenario)
     plant = load_plant(args.plant)
     out = Path(args.out)
@@ -88,10 +89,12 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from huhr_bringup.run import run_stack  # rclpy and the stack's message types: not for the other commands
 
-    params = load_params(args.params)
+    params = load_params(args.params, overlay=args.params_overlay)
     scenario = load_scenario(args.scenario)
     plant = load_plant(args.plant)  # checked here, so that a mistake is named before any process starts
     out = Path(args.out)
+    if args.params_overlay is not None:  # the merged file is the params_file of every node, and what `huhr replay` reads
+        params = write_params(params, out / "params.yaml")
     print(f"huhr run: {scenario.name} on the multi-process stack (bridge + 4 nodes over DDS, lockstep), plant {plant.name} -> {out}")
     table = run_stack(params, scenario, out, namespace=args.namespace, record=not args.no_record, plant=plant)
     _print_table(table)
@@ -110,6 +113,9 @@ def _print_table(table: dict) -> None:
     for failure in table.get("failures", []):
         print(f"  not met: {failure}")
 
+
+OVERLAY_HELP = ("a params file with only some keys, put over the parameter file, or a shipped profile by name "
+                "(config/profiles of huhr_bringup: paper_strict, the paper's own controller)")
 
 PLANT_HELP = ("the simulated robot: nominal (the parameter file as it is), realistic (a robot as built: "
               "huhr_sim_bridge/plants/realistic.yaml) or a plant file; the controllers always use the parameter file")
@@ -134,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("params", help="check the parameter file and print it")
     p.add_argument("file", nargs="?", default=None, help="parameter file (default: the installed one)")
+    p.add_argument("--params-overlay", default=None, metavar="FILE", help=OVERLAY_HELP)
     p.set_defaults(func=_cmd_params)
     s = sub.add_parser("scenario", help="check a scenario and print its planes")
     s.add_argument("scenario", help="scenario name (paper, slope45, ramp_then_wall, ...) or file")
@@ -142,6 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
         d = sub.add_parser(name, help=helptext)
         d.add_argument("--scenario", default="paper", help="scenario name or file")
         d.add_argument("--params", default=None, help="parameter file (default: the installed one)")
+        d.add_argument("--params-overlay", default=None, metavar="FILE", help=OVERLAY_HELP)
         d.add_argument("--out", default=f"bags/runs/{name}", help="output directory")
         d.add_argument("--duration", type=float, default=None, help="sim seconds (default: the scenario's)")
         d.add_argument("--seed", type=int, default=None, help="sensor-noise seed (default: the scenario's)")
@@ -151,6 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="the bridge, the four nodes and the recorder as processes, in lockstep")
     r.add_argument("--scenario", default="paper", help="scenario name or file")
     r.add_argument("--params", default=None, help="parameter file (default: the installed one)")
+    r.add_argument("--params-overlay", default=None, metavar="FILE", help=OVERLAY_HELP + "; written merged to OUT/params.yaml")
     r.add_argument("--out", default="bags/runs/run", help="output directory")
     r.add_argument("--namespace", default="/huhr")
     r.add_argument("--plant", default="nominal", help=PLANT_HELP)

@@ -31,7 +31,8 @@ writes ``OUT/kpis.json`` (huhr_eval.kpis.evaluate, as ``huhr sim`` does; identic
 scenario), ``OUT/timing.json`` (wall time, real-time factor), ``OUT/rejections.json`` (what it
 skipped, and what the nodes and the bridge rejected) and the figures.
 ``OUT/scenario.yaml`` and ``OUT/params.yaml`` are copies of the files the run used (``huhr replay``
-reads the scenario from there).
+reads the scenario from there); with ``--params-overlay`` ``OUT/params.yaml`` is the merged
+parameter file (huhr_core.params.write_params), the ``params_file`` every node gets.
 
 ``_Stack`` is one run: ``start`` (1-3), ``loop`` (4-5, with ``_Supervisor``), ``stop`` (6) and
 ``evaluate`` (the files above).
@@ -389,8 +390,9 @@ class _Stack:
         self.params, self.scenario, self.out, self.namespace, self.plant = params, scenario, out, namespace, plant
         out.mkdir(parents=True, exist_ok=True)
         for source, name in ((scenario.source, "scenario.yaml"), (params.source, "params.yaml")):  # what `huhr replay` reads
-            if Path(source).is_file():
-                shutil.copyfile(source, out / name)
+            target = out / name  # a merged parameter file (--params-overlay) is written there already and is the source
+            if Path(source).is_file() and not (target.is_file() and Path(source).samefile(target)):
+                shutil.copyfile(source, target)
         self.logs = out / "logs"
         self.logs.mkdir(exist_ok=True)
         os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))

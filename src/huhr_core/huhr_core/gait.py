@@ -82,7 +82,8 @@ def swing_angle(theta_s: ArrayLike, delta: ArrayLike, k: float, theta_s_next: Ar
     With ``theta_s_next`` (the support angle of the stance that follows the swing) it is
     2 pi - (theta_si + theta_si_next) / 2 + k Delta theta_i: the swing then starts where the
     last stance ended and lands where the next one starts, so q^d stays continuous when the
-    support angle changes between stances. Both forms agree when theta_s_next = theta_s.
+    support angle changes between stances (``gait.swing_average`` = 1, huhr_core.planner). Both
+    forms agree when theta_s_next = theta_s.
     """
     ts = np.asarray(theta_s, dtype=float)
     nxt = ts if theta_s_next is None else np.asarray(theta_s_next, dtype=float)

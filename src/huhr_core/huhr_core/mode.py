@@ -4,8 +4,8 @@ State machine over the planes of a scenario (pitches theta_bar^(0..n-1), increas
 
     CLIMB on plane k --c1--> TRANSITION from k to k+1 --c2--> CLIMB on plane k+1
 
-c1 is (21) on the forward range d when a range sensor is present, else the pitch-rise detector
-of Sec. IV (huhr_core.switching.PitchChangeDetector). During the transition the legs move to the
+c1 is (21) on the forward range d when a range sensor is present and ``switching.use_range`` is
+1, else the pitch-rise detector of Sec. IV (huhr_core.switching.PitchChangeDetector). During the transition the legs move to the
 next plane front first (Fig. 8): the front legs at c1, the middle and rear legs once the body
 has pitched the fractions ``switching.middle_legs_at`` and ``switching.rear_legs_at`` of the way
 to the new plane (the rear legs at c2 at the latest). The body's pitch, not ground truth, decides.
@@ -136,8 +136,11 @@ class ModeSwitcher:
         self.detector = PitchChangeDetector(self._rise[min(k, len(self._rise) - 1)], self.params.switching.pitch_rise_window)
 
     def update(self, t: float, pitch: float, distance: float | None) -> ModeOutput:
-        """Advance with the body pitch theta and the range d (None: no range sensor)."""
+        """Advance with the body pitch theta and the range d (None: no range sensor; with
+        ``switching.use_range`` 0 the range is not used)."""
         s = self.params.switching
+        if not s.use_range:
+            distance = None
         rising = self.detector.update(t, pitch) if math.isfinite(pitch) else False
         has_next = self.k + 1 < len(self.pitches)
         step = min(self.k, len(self._change) - 1)  # on the last plane: its own thresholds, unused

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+import yaml
+
 from huhr_core.errors import ParameterError, read_yaml
 
 PARAMS_ENV = "HUHR_PARAMS"
@@ -33,10 +35,13 @@ def spec(
     lt: float | None = None,
     le: float | None = None,
     length: int | None = None,
+    absent: float | None = None,
 ) -> Any:
-    """A required dataclass field with its unit, description and range rule."""
+    """A required dataclass field with its unit, description and range rule. ``absent``: the value
+    of a parameter file that does not have the key (a switch whose 1 is what such files ran, so
+    that the copies recorded runs keep beside their bags still load); without it the key is required."""
     return field(
-        metadata={"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length}
+        metadata={"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length, "absent": absent}
     )
 
 
@@ -130,6 +135,11 @@ class Gait:
     desired_yaw_rate: float = spec("rad/s", "fastest change of the psi_d that (19) uses, in sim time: a step command slews", gt=0)
     timing: int = spec("-", "timing law of (14)/(18) within each half-cycle: 0 = as printed, sin(pi/2 u_i); 1 = uniform in "
                        "the oscillator phase, constant stance speed and C1 swing (huhr_core.gait)", ge=0, le=1)
+    stance_hold: int = spec("-", "1: theta_si is taken from (19) (or (11)) at touchdown and held over the stance; 0 = as printed, "
+                            "(14) with the theta_si of (19) re-evaluated every step, also mid-stance", ge=0, le=1, absent=1)
+    swing_average: int = spec("-", "1: theta_ti = 2 pi - (theta_si + theta_si,next)/2 + k Delta theta_i, the swing lands on the next "
+                              "stance's theta_s; 0 = as printed after (14), 2 pi - theta_si + k Delta theta_i (both agree with "
+                              "gait.stance_hold 0)", ge=0, le=1, absent=1)
 
 
 @dataclass(frozen=True)
@@ -162,6 +172,8 @@ class Switching:
     pitch_rise_window: float = spec("s", "time window of the pitch-rise detector", gt=0)
     middle_legs_at: float = spec("-", "fraction of the pitch change at which the middle legs change plane", gt=0, lt=1)
     rear_legs_at: float = spec("-", "fraction of the pitch change at which the rear legs change plane", gt=0, le=1)
+    use_range: int = spec("-", "1: c1 of (21) from the forward range d where a range sensor is present; 0: the pitch-rise "
+                          "detector alone, as the paper's experiment (Sec. IV)", ge=0, le=1, absent=1)
 
 
 @dataclass(frozen=True)
@@ -273,20 +285,104 @@ def default_params_file() -> Path:
     return bringup_dir() / "config" / "huhr.params.yaml"
 
 
-def load_params(path: str | os.PathLike[str] | None = None, overrides: Mapping[str, Any] | None = None) -> Params:
+def profiles_dir() -> Path:
+    """The shipped overlays (``config/profiles/NAME.yaml`` of huhr_bringup), e.g. ``paper_strict``."""
+    return bringup_dir() / "config" / "profiles"
+
+
+def overlay_file(name: str | os.PathLike[str]) -> Path:
+    """An overlay's file: ``name`` itself when it is a file, else the shipped profile of that name."""
+    path = Path(name)
+    if path.is_file():
+        return path
+    candidate = profiles_dir() / f"{path.name}.yaml"
+    if path.name == str(name) and candidate.is_file():
+        return candidate
+    known = ", ".join(sorted(p.stem for p in profiles_dir().glob("*.yaml"))) or "none"
+    raise ParameterError(str(name), "<file>", f"is neither a file nor a shipped profile (profiles: {known})")
+
+
+def read_overlay(name: str | os.PathLike[str]) -> tuple[str, dict[str, Any]]:
+    """An overlay: a params file (the parameter file's format) with only some keys. Returns its
+    source and its dotted keys, each checked against the schema; ParameterError names the overlay
+    file and the key."""
+    file = overlay_file(name)
+    source = str(file)
+    flat = flatten_ros_params(read_yaml(file, ParameterError), source)
+    fields = {f"{section}.{f.name}": f for section, cls in SECTIONS.items() for f in dataclasses.fields(cls)}
+    for key, value in flat.items():
+        if key not in fields:
+            raise ParameterError(source, key, "is not a known parameter (check the spelling)")
+        flat[key] = _check_value(source, key, value, fields[key])
+    return source, flat
+
+
+def overlay_params(params: Params, overlay: str | os.PathLike[str]) -> Params:
+    """``params`` with the keys of an overlay (``read_overlay``) put over them; the source names both."""
+    source, flat = read_overlay(overlay)
+    return params_from_flat({**params_to_flat(params), **flat}, f"{params.source} + {source}")
+
+
+def params_to_flat(params: Params) -> dict[str, Any]:
+    """Every dotted key of ``params`` with its value (a tuple as a list), as the file writes it."""
+    out: dict[str, Any] = {}
+    for section, cls in SECTIONS.items():
+        for f in dataclasses.fields(cls):
+            value = getattr(getattr(params, section), f.name)
+            out[f"{section}.{f.name}"] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def params_yaml(params: Params) -> str:
+    """``params`` as a parameter file (the ROS 2 params-file format), headed by their source."""
+    nested: dict[str, dict[str, Any]] = {}
+    for key, value in params_to_flat(params).items():
+        section, name = key.split(".")
+        nested.setdefault(section, {})[name] = value
+    head = f"# HUHR parameters, written from {params.source}\n"
+    return head + yaml.dump({"/**": {"ros__parameters": nested}}, Dumper=_FileDumper, sort_keys=False, default_flow_style=False)
+
+
+class _FileDumper(yaml.SafeDumper):
+    """Block mappings, as the parameter file is written, with each list on its key's line."""
+
+
+_FileDumper.add_representer(list, lambda dumper, value: dumper.represent_sequence("tag:yaml.org,2002:seq", value, flow_style=True))
+
+
+def write_params(params: Params, path: str | os.PathLike[str]) -> Params:
+    """Write ``params`` to ``path`` as a parameter file; returns them loaded back from it (their source that file)."""
+    file = Path(path)
+    file.parent.mkdir(parents=True, exist_ok=True)
+    file.write_text(params_yaml(params), encoding="utf-8")
+    written = load_params(file)
+    if dataclasses.replace(written, source=params.source) != params:
+        raise ParameterError(str(file), "<file>", "does not read back as the parameters written")
+    return written
+
+
+def load_params(path: str | os.PathLike[str] | None = None, overrides: Mapping[str, Any] | None = None,
+                overlay: str | os.PathLike[str] | None = None) -> Params:
     """Load and validate the parameter file.
 
-    ``overrides`` maps dotted names (``"cpg.omega"``) to values and is checked by the same rules,
-    so a node's ``set_parameters`` and a test's variation go through one validator.
-    Raises ParameterError naming the file, the key and the rule.
+    ``overlay``: a params file with only some keys (or the name of a shipped profile,
+    ``overlay_file``), put over the file's values; unknown keys and bad values are named with the
+    overlay's file. ``overrides`` maps dotted names (``"cpg.omega"``) to values, put over both and
+    checked by the same rules, so a node's ``set_parameters`` and a test's variation go through
+    one validator. Raises ParameterError naming the file, the key and the rule.
     """
     file = Path(path) if path is not None else default_params_file()
     source = str(file)
     doc = read_yaml(file, ParameterError)
     flat = flatten_ros_params(doc, source)
+    if overlay is not None:
+        overlay_source, extra = read_overlay(overlay)
+        flat.update(extra)
+        source = f"{source} + {overlay_source}"
     if overrides:
+        known = parameter_specs()
         for key, value in overrides.items():
-            if key not in flat:
+            if key not in known:
                 raise ParameterError(source, key, "is not a known parameter")
             flat[key] = value
     return params_from_flat(flat, source)
@@ -327,9 +423,12 @@ def params_from_flat(flat: Mapping[str, Any], source: str = "<memory>") -> Param
         values: dict[str, Any] = {}
         for f in dataclasses.fields(cls):
             key = f"{section}.{f.name}"
-            if key not in flat:
+            if key in flat:
+                values[f.name] = _check_value(source, key, flat[key], f)
+            elif f.metadata["absent"] is not None:
+                values[f.name] = _check_value(source, key, f.metadata["absent"], f)
+            else:
                 raise ParameterError(source, key, "is required but missing")
-            values[f.name] = _check_value(source, key, flat[key], f)
         sections[section] = cls(**values)
     params = Params(**sections, source=source)
     _check_cross_rules(params)

@@ -13,10 +13,16 @@ Refinements of the paper, all to keep the stance legs from slipping (docs/decisi
   filter): the same noise rejection without the low-pass's lag, which made the turn overshoot.
 - A commanded heading change slews at ``gait.desired_yaw_rate`` (sim time), so that an operator's
   step does not kick the support angles of every leg at once.
-- theta_si is held over each stance: it is taken from (19) (or (11)) at touchdown, while the
-  swing re-evaluates it continuously and lands on it through theta_ti (huhr_core.gait.swing_angle
-  with ``theta_s_next``). As printed, (14) changes theta_si mid-stance, which moves the target
-  of a leg that stands on the ground by Delta theta_s / 2 sin(pi/2 u_i): the leg then skids.
+- ``gait.stance_hold`` = 1 holds theta_si over each stance: it is taken from (19) (or (11)) at
+  touchdown. As printed (0), (14) takes the theta_si of (19) at every step, also mid-stance,
+  which moves the target of a leg that stands on the ground by Delta theta_s / 2 sin(pi/2 u_i):
+  the leg then skids.
+- ``gait.swing_average`` = 1: the swing re-evaluates theta_si continuously and lands on it,
+  theta_ti = 2 pi - (theta_si + theta_si,next)/2 + k Delta theta_i (huhr_core.gait.swing_angle
+  with ``theta_s_next``); as printed (0), theta_ti = 2 pi - theta_si + k Delta theta_i with the
+  theta_si of (14). With the stance hold, the printed theta_ti lands the swing where the last
+  stance's theta_si would start, and the target jumps by (theta_si,next - theta_si)/2 at
+  touchdown; without it theta_si is the current one and both forms are the same.
 - ``gait.timing`` = 1 runs (14)/(18) on a uniform timing law: constant stance speed, and a
   swing that lifts off and lands at stance speed (huhr_core.gait, ``hip_targets_uniform``). A
   change at runtime takes each leg at its next lift-off or touchdown, where both laws agree.
@@ -116,8 +122,8 @@ class GaitPlanner:
         else:
             ts_now, delta = ts1, np.zeros(6)  # (18)
         stance = net.stance
-        if self.held_support is None or self.was_stance is None:
-            self.held_support = ts_now.copy()
+        if self.held_support is None or self.was_stance is None or not g.stance_hold:
+            self.held_support = ts_now.copy()  # (14) as printed: the theta_si of (19)/(11) at this step
         else:
             touchdown = stance & ~self.was_stance
             self.held_support[touchdown] = ts_now[touchdown]
@@ -130,7 +136,7 @@ class GaitPlanner:
             self.leg_timing[switched] = g.timing
         self.was_stance = stance.copy()
         ts = self.held_support.copy()
-        tt = swing_angle(ts, delta, g.k, theta_s_next=ts_now)
+        tt = swing_angle(ts, delta, g.k, theta_s_next=ts_now if g.swing_average else None)  # theta_ti, after (14)
         rates = net.derivative(net.state) if not self.frozen else np.zeros((6, 2))
         uniform = self.leg_timing == UNIFORM
         if uniform.any():

@@ -56,9 +56,12 @@ class Trace:
 def run(params: Params, scenario: Scenario, duration: float | None = None, seed: int | None = None, use_range: bool = True,
         plant: Plant | None = None) -> Trace:
     """Run the closed loop for ``duration`` sim seconds (default: the scenario's); ``seed``
-    defaults to the scenario's. Operator yaw commands are applied at their times. ``plant``: the
-    simulated robot's differences from ``params`` (huhr_sim_bridge.plant; default none); the
-    controller sees ``params`` only."""
+    defaults to the scenario's. Operator yaw commands are applied at their times. ``use_range``
+    False: no range sensor (c1 from the pitch rise, Sec. IV); with one, the parameter
+    ``switching.use_range`` 0 has the mode switcher leave its readings unused, as the node does,
+    so that the sensors' noise is drawn as on the stack. ``plant``: the simulated robot's
+    differences from ``params`` (huhr_sim_bridge.plant; default none); the controller sees
+    ``params`` only."""
     sim = HuhrSim.from_scenario(params, scenario, seed=seed, plant=plant)
     switcher = ModeSwitcher(params, scenario.pitches)
     planner = GaitPlanner(params)

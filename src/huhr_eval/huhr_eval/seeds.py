@@ -1,10 +1,12 @@
 """``huhr seeds``: each scenario over several noise seeds, judged on its worst seed.
 
-    huhr seeds [--scenario paper slope10 ...] [--seeds 0-7] [--plant nominal|realistic|FILE] [--out DIR] [--jobs 2]
+    huhr seeds [--scenario paper slope10 ...] [--seeds 0-7] [--plant nominal|realistic|FILE] [--params-overlay FILE|PROFILE]
+               [--out DIR] [--jobs 2]
 
 One trajectory is not a result: another seed or another CPU gives another one. Every
 (scenario, seed) runs the in-process reference loop (huhr_eval.inprocess) on the given plant
-(huhr_sim_bridge.plant) and is judged by its scenario's ``expect`` bounds (huhr_eval.kpis). A
+(huhr_sim_bridge.plant), with the parameter file (and an overlay over it,
+huhr_core.params.load_params), and is judged by its scenario's ``expect`` bounds (huhr_eval.kpis). A
 scenario succeeds when every seed does. The table gives, per scenario, the number of seeds that
 succeeded and the median and the worst of the figures ("worst": the largest error, duration or
 slip, the smallest climb), and the spread of the pitch over the seeds 1-4 s after the first c1.
@@ -51,14 +53,15 @@ def parse_seeds(text: str) -> list[int]:
     return sorted(seeds)
 
 
-def run_one(scenario: str, seed: int, plant: str) -> dict[str, Any]:
-    """The KPIs of one in-process run (picklable, for the process pool)."""
+def run_one(scenario: str, seed: int, plant: str, overlay: str | None = None) -> dict[str, Any]:
+    """The KPIs of one in-process run (picklable, for the process pool); ``overlay``: a params
+    overlay file or profile over the parameter file."""
     from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
     from huhr_eval import inprocess, kpis
     from huhr_sim_bridge.plant import load_plant
 
-    params, s, p = load_params(), load_scenario(scenario), load_plant(plant)
+    params, s, p = load_params(overlay=overlay), load_scenario(scenario), load_plant(plant)
     trace = inprocess.run(params, s, seed=seed, plant=p)
     table = kpis.compute(trace, params, s)
     return {"scenario": s.name, "seed": seed, "plant": p.name, **table, "pitch_after_c1": pitch_after_c1(trace)}
@@ -99,8 +102,9 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def table_md(summary: list[dict[str, Any]], plant: str, seeds: list[int]) -> str:
-    head = f"Plant `{plant}`, seeds {seeds[0]}-{seeds[-1]} ({len(seeds)}), in process; each figure median / worst.\n\n"
+def table_md(summary: list[dict[str, Any]], plant: str, seeds: list[int], params: str | None = None) -> str:
+    with_params = f", parameters `{params}`" if params is not None else ""
+    head = f"Plant `{plant}`{with_params}, seeds {seeds[0]}-{seeds[-1]} ({len(seeds)}), in process; each figure median / worst.\n\n"
     cols = " | ".join(COLUMNS)
     lines = [f"| scenario | success | {cols} |", "| --- | --- |" + " --- |" * len(COLUMNS)]
     for s in summary:
@@ -116,22 +120,27 @@ def table_md(summary: list[dict[str, Any]], plant: str, seeds: list[int]) -> str
     return head + "\n".join(lines) + "\n"
 
 
-def seeds_campaign(scenarios: list[str], seeds: list[int], plant: str, out: Path, jobs: int = 2) -> list[dict[str, Any]]:
+def seeds_campaign(scenarios: list[str], seeds: list[int], plant: str, out: Path, jobs: int = 2,
+                   overlay: str | None = None) -> list[dict[str, Any]]:
     """Run every (scenario, seed), write OUT/seeds.json and OUT/seeds.md; returns the summary."""
+    from huhr_core.params import load_params
     from huhr_core.scenario import load_scenario
     from huhr_sim_bridge.plant import load_plant
 
     for name in scenarios:
         load_scenario(name)  # a bad name is named before anything runs
     plant_name = load_plant(plant).name
+    params_source = load_params(overlay=overlay).source  # a bad overlay is named before anything runs
     out.mkdir(parents=True, exist_ok=True)
     cells = [(s, seed) for s in scenarios for seed in seeds]
     with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = [pool.submit(run_one, s, seed, plant) for s, seed in cells]
+        futures = [pool.submit(run_one, s, seed, plant, overlay) for s, seed in cells]
         rows = [f.result() for f in futures]
     summary = summarise(rows)
-    (out / "seeds.json").write_text(json.dumps({"plant": plant_name, "seeds": seeds, "summary": summary, "runs": rows}, indent=2) + "\n")
-    (out / "seeds.md").write_text(table_md(summary, plant_name, seeds))
+    record = {"plant": plant_name, **({"params": params_source} if overlay is not None else {}), "seeds": seeds, "summary": summary,
+              "runs": rows}
+    (out / "seeds.json").write_text(json.dumps(record, indent=2) + "\n")
+    (out / "seeds.md").write_text(table_md(summary, plant_name, seeds, params_source if overlay is not None else None))
     return summary
 
 
@@ -141,6 +150,8 @@ def add_parser(sub: Any) -> None:
     s.add_argument("--scenario", nargs="+", default=["paper"], help="scenario names or files (default: paper)")
     s.add_argument("--seeds", default="0-7", help="seeds, e.g. 0-7 or 0,3,5 (default 0-7)")
     s.add_argument("--plant", default="nominal", help="the simulated robot: nominal, realistic or a plant file")
+    s.add_argument("--params-overlay", default=None, metavar="FILE",
+                   help="a params file with only some keys over the parameter file, or a shipped profile (paper_strict)")
     s.add_argument("--jobs", type=int, default=2, help="runs at once (default 2)")
     s.add_argument("--out", default="bags/runs/seeds", help="output directory")
     s.set_defaults(func=_cmd_seeds)
@@ -149,7 +160,8 @@ def add_parser(sub: Any) -> None:
 def _cmd_seeds(args: argparse.Namespace) -> int:
     seeds = parse_seeds(args.seeds)
     out = Path(args.out)
-    print(f"huhr seeds: {len(args.scenario)} scenarios x {len(seeds)} seeds on the {args.plant} plant -> {out}")
-    summary = seeds_campaign(args.scenario, seeds, args.plant, out, jobs=args.jobs)
+    with_overlay = f", parameters + {args.params_overlay}" if args.params_overlay is not None else ""
+    print(f"huhr seeds: {len(args.scenario)} scenarios x {len(seeds)} seeds on the {args.plant} plant{with_overlay} -> {out}")
+    summary = seeds_campaign(args.scenario, seeds, args.plant, out, jobs=args.jobs, overlay=args.params_overlay)
     print((out / "seeds.md").read_text())
     return 0 if all(s["succeeded"] == s["seeds"] for s in summary) else 1
