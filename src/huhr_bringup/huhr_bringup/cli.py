@@ -105,13 +105,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _print_table(table: dict) -> None:
+    """The KPIs, one line each; the Sec. IV rows (``sec4_*``) are in kpis.json and the report, not here."""
     for key, value in table.items():
+        if key.startswith("sec4_"):
+            continue
         if isinstance(value, bool):
             print(f"  {key:26s} {value!s:>9s}")
         elif isinstance(value, float):
             print(f"  {key:26s} {value:9.3f}")
     for failure in table.get("failures", []):
         print(f"  not met: {failure}")
+    for failure in table.get("sec4_failures", []):
+        print(f"  Sec. IV not met: {failure}")
 
 
 OVERLAY_HELP = ("a params file with only some keys, put over the parameter file, or a shipped profile by name "
