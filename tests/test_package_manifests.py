@@ -65,6 +65,7 @@ THIRD_PARTY: dict[str, str | None] = {
     "rosbags": "python3-rosbags-pip",  # pip: rosbags
     "mcap_ros2": "mcap-ros2-support",  # pip: mcap-ros2-support (pulls in mcap)
     "mcap": None,  # PyPI mcap: no rosdep key of its own (Jazzy's mcap_vendor is the C++ library)
+    "ray": None,  # PyPI ray (huhr campaign): no rosdep key in rosdistro
 }
 
 # rosdep keys that install with pip, which Ubuntu 24.04 refuses outside a venv (PEP 668): the doc

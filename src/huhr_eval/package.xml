@@ -20,6 +20,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- huhr campaign runs its cells on Ray, which rosdep has no key for (PyPI ray, pinned in
+       requirements/requirements.txt; docs/jazzy-apt.md installs it in the venv). -->
   <!-- MuJoCo from PyPI, for the snapshots: a pip key (docs/jazzy-apt.md installs it in the venv). -->
   <exec_depend>python3-mujoco-pip</exec_depend>
   <!-- The snapshots render offscreen with OSMesa (MUJOCO_GL=osmesa), which MuJoCo loads at run time:

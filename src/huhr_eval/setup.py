@@ -14,11 +14,12 @@ setup(
     zip_safe=True,
     maintainer="HUHR maintainers",
     maintainer_email="huhr-maintainers@example.com",
-    description="HUHR evaluation: replay against recorded bags, golden bags, KPIs, reports, figures, sweeps and seed campaigns.",
+    description="HUHR evaluation: replay against recorded bags, golden bags, KPIs, reports, figures, sweeps, seed and Ray campaigns.",
     license="Apache-2.0",
     extras_require={"test": ["pytest"]},
     entry_points={
         "huhr.commands": [
+            "campaign = huhr_eval.campaign:add_parser",
             "replay = huhr_eval.replay:add_parser",
             "report = huhr_eval.report:add_parser",
             "seeds = huhr_eval.seeds:add_parser",

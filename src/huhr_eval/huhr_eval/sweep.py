@@ -1,20 +1,23 @@
-"""``huhr sweep``: the physical robustness campaign, a grid of scenarios run in one process each.
+"""``huhr sweep``: a small preset of ``huhr campaign`` (huhr_eval.campaign), a grid of friction, wall pitch and current.
 
-    huhr sweep [--base paper] [--mu 0.4 0.6 0.8] [--pitch 45 90] [--current 0 0.1] [--out DIR] [--jobs 2]
+    huhr sweep [--base paper] [--mu 0.4 0.6 0.8] [--pitch 45 90] [--current 0 0.1] [--out DIR] [--jobs 2] [--address ADDR]
 
 Exit status 1 when fewer than ``--min-success`` (0.9) of the cells succeed.
 
-Every cell is the base scenario with the friction of every plane set to mu, the last plane's
-pitch set to the given angle (degrees), and a lateral water current (world +y, m/s). Sensor noise
-is on (the scenario's seed). The controller keeps assuming ``allocation.mu`` of the parameter
-file: it is not told the real friction, as on a real wall.
+The campaign it runs: every cell is the base scenario with the friction of every plane set to mu,
+the last plane's pitch set to the given angle (degrees), and a lateral water current (world +y,
+m/s), on the nominal plant. Sensor noise is on (the scenario's seed). The controller keeps
+assuming ``allocation.mu`` of the parameter file: it is not told the real friction, as on a real
+wall.
 
-Each cell runs the in-process reference loop (huhr_eval.inprocess: the same huhr_core the nodes
-run, without DDS, 7x faster) and is judged by the KPIs of huhr_eval.kpis against the bounds in
-the base scenario's ``expect`` (for ``paper``, the paper's figures: yaw error <= 0.1 rad,
-transition <= 6 s, climb >= 1.8 m), not fallen off, last plane reached. The stance slip ratio is
-reported for every cell but not gated. ``OUT/sweep.md`` and ``OUT/sweep.json`` hold the
-table; ``OUT/cells/*.yaml`` the scenarios.
+Each cell runs the in-process reference loop (huhr_eval.inprocess), as a task of a local Ray
+cluster of ``--jobs`` CPUs (or the cluster at ``--address``), and is judged by the KPIs of
+huhr_eval.kpis against the bounds in the base scenario's ``expect`` (for ``paper``, the paper's
+figures: yaw error <= 0.1 rad, transition <= 6 s, climb >= 1.8 m), not fallen off, last plane
+reached. The stance slip ratio is reported for every cell but not gated. As in every campaign,
+``OUT/cells/<cell id>.json`` holds each finished cell (a rerun skips them), ``OUT/results.csv``,
+``OUT/summary.md`` and the plots the whole; ``OUT/sweep.md`` and ``OUT/sweep.json`` hold the
+sweep's table, ``OUT/cells/<mu, pitch, current>.yaml`` the cells' scenarios.
 """
 
 from __future__ import annotations
@@ -22,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,6 +32,7 @@ from typing import Any
 import yaml
 
 from huhr_core.errors import HuhrError
+from huhr_eval.campaign import run_campaign, set_scenario_factor, spec_from_dict
 from huhr_eval.kpis import LOWER_IS_BETTER
 
 NOT_GATED = ("max_stance_slip_ratio",)
@@ -59,31 +62,35 @@ class Cell:
 def cell_scenario(base: dict[str, Any], cell: Cell) -> dict[str, Any]:
     """The base scenario document with this cell's friction, last-plane pitch and current."""
     doc = json.loads(json.dumps(base))  # deep copy of plain YAML data
-    planes = doc.get("planes") or []
-    if len(planes) < 2:
+    if len(doc.get("planes") or []) < 2:
         raise SweepError(f"the base scenario {doc.get('name', '?')!r} needs a floor and at least one more plane")
-    for plane in planes:
-        plane["mu"] = cell.mu
-    planes[-1]["pitch_deg"] = cell.pitch_deg
+    for name, value in (("mu", cell.mu), ("pitch_deg", cell.pitch_deg)):
+        set_scenario_factor(doc, name, value)
     doc["current"] = [0.0, cell.current, 0.0]
     doc["name"] = cell.name
     doc["expect"] = {key: bound for key, bound in (base.get("expect") or {}).items() if key not in NOT_GATED}
     return doc
 
 
-def run_cell(path: str) -> dict[str, Any]:
-    """Run one cell's scenario file in process and return its KPI table (a worker's job)."""
-    from huhr_core.params import load_params
+def sweep_spec(base_name: str, mus: list[float], pitches: list[float], currents: list[float],
+               duration: float | None = None) -> dict[str, Any]:
+    """The campaign spec document of a sweep (huhr_eval.campaign)."""
     from huhr_core.scenario import load_scenario
-    from huhr_eval import inprocess, kpis
 
-    params, scenario = load_params(), load_scenario(path)
-    return kpis.compute(inprocess.run(params, scenario), params, scenario)
+    base = yaml.safe_load(Path(load_scenario(base_name).source).read_text(encoding="utf-8"))
+    body: dict[str, Any] = {
+        "base": base_name, "plant": "nominal",
+        "not_gated": [k for k in NOT_GATED if k in (base.get("expect") or {})],
+        "factors": {"mu": {"values": list(mus)}, "pitch_deg": {"values": list(pitches)}, "current": {"values": list(currents)}},
+    }
+    if duration is not None:
+        body["duration"] = duration
+    return {"campaign": body}
 
 
 def sweep(base_name: str, mus: list[float], pitches: list[float], currents: list[float], out: Path, jobs: int = 2,
-          duration: float | None = None) -> list[dict[str, Any]]:
-    """Run the grid and write the tables; returns one row per cell."""
+          duration: float | None = None, address: str | None = None, progress: bool = False) -> list[dict[str, Any]]:
+    """Run the grid as a campaign and write the sweep's tables; returns one row per cell."""
     from huhr_core.scenario import load_scenario
 
     if not (mus and pitches and currents):
@@ -94,19 +101,20 @@ def sweep(base_name: str, mus: list[float], pitches: list[float], currents: list
         base["duration"] = duration
     cells = [Cell(m, p, c) for m in mus for p in pitches for c in currents]
     (out / "cells").mkdir(parents=True, exist_ok=True)
-    paths = []
     for cell in cells:
-        path = out / "cells" / f"{cell.name}.yaml"
-        path.write_text(yaml.safe_dump(cell_scenario(base, cell), sort_keys=False))
-        load_scenario(str(path))  # a bad value fails here, before any run
-        paths.append(str(path))
-    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
-        tables = list(pool.map(run_cell, paths))
+        (out / "cells" / f"{cell.name}.yaml").write_text(yaml.safe_dump(cell_scenario(base, cell), sort_keys=False))
+    spec = spec_from_dict(sweep_spec(base_name, mus, pitches, currents, duration), "huhr sweep")
+    outcome = run_campaign(spec, out, workers=max(1, jobs), address=address, progress=progress,
+                           log=print if progress else (lambda _: None))
+    if outcome.lost:
+        raise SweepError(f"{len(outcome.lost)} cells lost to dying workers: run the same command again to run them")
+    bounds = {key: float(bound) for key, bound in (base.get("expect") or {}).items() if key not in NOT_GATED}
     rows = []
-    for cell, path, table in zip(cells, paths, tables):
-        rows.append({"mu": cell.mu, "pitch_deg": cell.pitch_deg, "current_mps": cell.current, "success": bool(table["success"]),
-                     "failures": table["failures"], "fell_off": table["fell_off"],
-                     "bounds": dict(load_scenario(path).expect), **{k: table.get(k, math.nan) for k in COLUMNS}})
+    for result in outcome.rows:
+        f, table = result["factors"], result["kpis"]
+        rows.append({"mu": f["mu"], "pitch_deg": f["pitch_deg"], "current_mps": f["current"], "success": bool(result["success"]),
+                     "failures": result["failures"], "fell_off": table.get("fell_off", False),
+                     "bounds": bounds, **{k: table.get(k, math.nan) for k in COLUMNS}})
     (out / "sweep.json").write_text(json.dumps(rows, indent=2) + "\n")
     (out / "sweep.md").write_text(markdown(rows, base_name))
     return rows
@@ -141,13 +149,14 @@ def _criteria(rows: list[dict[str, Any]]) -> str:
 
 def add_parser(sub: Any) -> None:
     """Register ``huhr sweep`` on the CLI's subparsers."""
-    s = sub.add_parser("sweep", help="robustness campaign: a grid of mu, wall pitch and current, in process")
+    s = sub.add_parser("sweep", help="robustness campaign: a grid of mu, wall pitch and current (a huhr campaign preset, on Ray)")
     s.add_argument("--base", default="paper", help="base scenario name or file (default: paper)")
     s.add_argument("--mu", type=float, nargs="+", default=[0.4, 0.6, 0.8], help="friction of every plane")
     s.add_argument("--pitch", type=float, nargs="+", default=[45.0, 90.0], help="pitch of the last plane, degrees")
     s.add_argument("--current", type=float, nargs="+", default=[0.0, 0.1], help="lateral water current (world +y), m/s")
     s.add_argument("--duration", type=float, default=None, help="sim seconds per cell (default: the base scenario's)")
-    s.add_argument("--jobs", type=int, default=2, help="cells run at once (default 2)")
+    s.add_argument("--jobs", type=int, default=2, help="cells run at once: the CPUs of the local Ray cluster (default 2)")
+    s.add_argument("--address", default=None, help="a Ray cluster's address (default: a local cluster)")
     s.add_argument("--out", default="bags/runs/sweep", help="output directory")
     s.add_argument("--min-success", type=float, default=0.9, help="exit 1 when fewer cells than this share succeed (default 0.9)")
     s.set_defaults(func=_cmd_sweep)
@@ -156,6 +165,7 @@ def add_parser(sub: Any) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     out = Path(args.out)
     print(f"huhr sweep: {len(args.mu) * len(args.pitch) * len(args.current)} cells on {args.base} -> {out}")
-    rows = sweep(args.base, args.mu, args.pitch, args.current, out, jobs=args.jobs, duration=args.duration)
+    rows = sweep(args.base, args.mu, args.pitch, args.current, out, jobs=args.jobs, duration=args.duration, address=args.address,
+                 progress=True)
     print((out / "sweep.md").read_text())
     return 0 if sum(r["success"] for r in rows) >= args.min_success * len(rows) else 1
