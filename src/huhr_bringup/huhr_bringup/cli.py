@@ -14,7 +14,8 @@
     huhr driver-check [--actuate] a live driver against the contract: one PASS/FAIL/SKIP row per rule
     huhr bag doctor|recover|info  check (exit 0/1/2), repair or describe a recorded bag
     huhr report RUN_DIR           paper-style figures, KPIs beside the paper's, MuJoCo snapshots
-    huhr sweep [--mu ..]          robustness campaign: a grid of friction, wall pitch and current
+    huhr campaign SPEC --out DIR  robustness campaign on Ray (docs/campaign.md), resumable
+    huhr sweep [--mu ..]          its small preset: a grid of friction, wall pitch and current
     huhr seeds [--plant ..]       each scenario over noise seeds, judged on the worst
     huhr bench [--out D] [--quick] benchmarks against the DDS and MuJoCo floors: bench.md, bench.json
 
