@@ -97,6 +97,10 @@ class Scene:
         self.frames = sensor_frames(params)
         self.pose_source: str | None = None
         """The topic world -> base_link comes from, once one is seen."""
+        self._leg_templates: dict[str, Any] = {}
+        self._arrows: Any = None
+        self._push, self._pull = self._color(0.1, 0.4, 0.9), self._color(0.9, 0.2, 0.1)
+        """Arrow colours: positive thrust (along the thruster's z) and negative."""
 
     # -- topics
     def topic(self, name: str) -> str:
@@ -184,21 +188,30 @@ class Scene:
         if new:
             self.store.register(new)
 
-    # -- the pieces
+    # -- the pieces: each per-message topic fills a message built once (a template) and serialises it
+    def _time(self, stamp_ns: int) -> Any:
+        return self._new("builtin_interfaces/msg/Time", sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+
     def _pose(self, odom: Any) -> list[Derived]:
         stamp = _stamp_ns(odom.header)
         p, q = odom.pose.pose.position, odom.pose.pose.orientation
         tf = self._transform(stamp, odom.header.frame_id or WORLD, odom.child_frame_id or BASE_LINK, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
-        return [self._out(TF, self._new("tf2_msgs/msg/TFMessage", transforms=[tf]), stamp)]
+        return [self._out(TF, self.store.types[TYPES[TF]](transforms=[tf]), stamp)]
 
     def _legs(self, js: Any) -> list[Derived]:
+        if not self._leg_templates:
+            self._leg_templates = {j.name: self._transform(0, j.parent, j.child, j.xyz, (0.0, 0.0, 0.0, 1.0)) for j in self.joints.values()}
         stamp = _stamp_ns(js.header)
+        time = self._time(stamp)
         tfs = []
         for name, q in zip(js.name, np.asarray(js.position, dtype=float)):
-            joint = self.joints.get(name)
-            if joint is not None and math.isfinite(q):
-                tfs.append(self._transform(stamp, joint.parent, joint.child, joint.xyz, _quat_axis(joint.axis, float(q))))
-        return [self._out(TF, self._new("tf2_msgs/msg/TFMessage", transforms=tfs), stamp)] if tfs else []
+            tf = self._leg_templates.get(name)
+            if tf is not None and math.isfinite(q):
+                r = tf.transform.rotation
+                r.x, r.y, r.z, r.w = _quat_axis(self.joints[name].axis, float(q))
+                tf.header.stamp = time
+                tfs.append(tf)
+        return [self._out(TF, self.store.types[TYPES[TF]](transforms=tfs), stamp)] if tfs else []
 
     def _marker(self, stamp_ns: int, frame_id: str, ns: str, marker_id: int, kind: int, **fields: Any) -> Any:
         return self._new("visualization_msgs/msg/Marker", header=self._header(stamp_ns, frame_id), ns=ns, id=marker_id, type=kind,
@@ -210,20 +223,28 @@ class Scene:
     def _point(self, x: float, y: float, z: float) -> Any:
         return self._new("geometry_msgs/msg/Point", x=float(x), y=float(y), z=float(z))
 
-    def _thrust(self, cmd: Any) -> list[Derived]:
-        stamp = _stamp_ns(cmd.header)
-        markers = []
+    def _thrust_template(self) -> Any:
+        """The MarkerArray of the thrust arrows: one ARROW per thruster, from points[0] to points[1] along its z."""
         thrusters = [f for f in self.frames if f.name.startswith("thruster_")]
-        for j, (frame, t) in enumerate(zip(thrusters, np.asarray(cmd.thrust, dtype=float))):
+        markers = [self._marker(
+            0, frame.name, "thrust", j + 1, 0,
+            pose=self._new("geometry_msgs/msg/Pose", orientation=self._new("geometry_msgs/msg/Quaternion", w=1.0)),
+            scale=self._new("geometry_msgs/msg/Vector3", x=0.01, y=0.02, z=0.02), color=self._push,
+            points=[self._point(0.0, 0.0, 0.0), self._point(0.0, 0.0, 0.0)],
+        ) for j, frame in enumerate(thrusters)]
+        return self._new("visualization_msgs/msg/MarkerArray", markers=markers)
+
+    def _thrust(self, cmd: Any) -> list[Derived]:
+        if self._arrows is None:
+            self._arrows = self._thrust_template()
+        stamp = _stamp_ns(cmd.header)
+        time = self._time(stamp)
+        for marker, t in zip(self._arrows.markers, np.asarray(cmd.thrust, dtype=float)):
             length = float(t) * THRUST_SCALE if math.isfinite(t) else 0.0
-            color = self._color(0.1, 0.4, 0.9) if length >= 0 else self._color(0.9, 0.2, 0.1)
-            markers.append(self._marker(
-                stamp, frame.name, "thrust", j + 1, 0,  # ARROW from points[0] to points[1]
-                pose=self._new("geometry_msgs/msg/Pose", orientation=self._new("geometry_msgs/msg/Quaternion", w=1.0)),
-                scale=self._new("geometry_msgs/msg/Vector3", x=0.01, y=0.02, z=0.02), color=color,
-                points=[self._point(0.0, 0.0, 0.0), self._point(0.0, 0.0, length)],
-            ))
-        return [self._out(THRUST_MARKERS, self._new("visualization_msgs/msg/MarkerArray", markers=markers), stamp)]
+            marker.header.stamp = time
+            marker.points[1].z = length
+            marker.color = self._push if length >= 0 else self._pull
+        return [self._out(THRUST_MARKERS, self._arrows, stamp)]
 
     def _planes(self, stamp_ns: int) -> list[Any]:
         """One thin CUBE per plane, from its anchor to the next one's (the floor from PLANE_BEHIND behind, the
