@@ -98,9 +98,13 @@ def support_angles_on_planes(
     l_r: float,
     hip_span: float,
     theta_s2_max: float,
+    hip_height: float = 0.0,
 ) -> NDArray[np.float64]:
     """theta_si during a transition: theta_s^(1) for legs still on the plane of ``from_pitch``,
-    theta_s^(2) from (11) for legs already on the next plane (theta_bar_i != from_pitch)."""
+    theta_s^(2) from (11) for legs already on the next plane (theta_bar_i != from_pitch).
+
+    ``hip_height`` is h of (10) at a convex edge (theta_bar_i < from_pitch, huhr_core.leg): the
+    front hip turns about the edge on the arc of radius h; 0 keeps the hips on the planes."""
     theta_s1 = np.asarray(theta_s1, dtype=float)
     pitches = np.asarray(leg_wall_pitch, dtype=float)
     out = theta_s1.copy()
@@ -112,7 +116,7 @@ def support_angles_on_planes(
         if abs(change) > 1e-12:
             key = (float(theta_s1[i]), change)
             if key not in solved:
-                solved[key] = next_plane_support_angle(key[0], l_r, hip_span, change, theta_s2_max)
+                solved[key] = next_plane_support_angle(key[0], l_r, hip_span, change, theta_s2_max, hip_height)
             out[i] = solved[key]
     return out
 
