@@ -160,6 +160,23 @@ def test_range_rep117():
     assert dc.rule_range([], False).verdict == SKIP
 
 
+def test_depth_conventions():
+    from huhr_bringup.driver_check import DepthSample
+
+    def depth(k: int, p: float = 121_000.0, frame: str = "depth_sensor", variance: float = 400.0) -> DepthSample:
+        return DepthSample(k * PERIOD, frame, p, variance)
+
+    row = dc.rule_depth([depth(k, 121_000.0 + k) for k in range(5)], True)
+    assert row.verdict == PASS and "5 samples, 121000 .. 121004 Pa" in row.observed
+    assert dc.rule_depth([depth(0, variance=0.0)], True).verdict == PASS  # 0: unknown (sensor_msgs)
+    for bad, why in ((depth(0, frame="base_link"), "frame_id 'base_link'"), (depth(0, p=0.0), "fluid_pressure 0 Pa"),
+                     (depth(0, p=-3.0), "fluid_pressure -3 Pa"), (depth(0, variance=-1.0), "variance -1")):
+        row = dc.rule_depth([depth(1), bad], True)
+        assert row.verdict == FAIL and why in row.observed, row
+    assert dc.rule_depth([], False).verdict == SKIP
+    assert dc.rule_finite("depth", [depth(0), depth(1, p=math.nan)]).verdict == FAIL
+
+
 def test_gravity_at_rest():
     assert dc.rule_gravity([imu(k, a=(0.0, 0.3, 9.8)) for k in range(10)], LIM).verdict == PASS
     row = dc.rule_gravity([imu(k, a=(0.0, 0.0, 9.81 - 0.6)) for k in range(10)], LIM)
@@ -309,7 +326,8 @@ def test_the_sim_bridge_passes(bridge):
     must_pass = ["topic imu", "topic joint_states", "topic wall_distance", "topic /clock", "qos imu", "qos joint_states",
                  "rate imu", "jitter imu", "stamps imu", "rate joint_states", "jitter joint_states", "stamps joint_states",
                  "stamp offset", "joint names", "joint positions", "finite imu", "finite joint_states", "imu covariance",
-                 "imu quaternion", "imu frame", "range conventions", "effort follows", "legs held", "thrust held"]
+                 "imu quaternion", "imu frame", "range conventions", "effort follows", "legs held", "thrust held",
+                 "topic depth", "qos depth", "rate depth", "jitter depth", "stamps depth", "finite depth", "depth conventions"]
     assert {r: rows.get(r) for r in must_pass} == dict.fromkeys(must_pass, PASS), res.stdout
 
 
@@ -334,6 +352,7 @@ def test_the_bad_driver_fails_each_broken_rule(fake):
               "imu covariance", "imu quaternion", "qos wall_distance"]
     assert {r: rows.get(r) for r in broken} == dict.fromkeys(broken, FAIL), res.stdout
     assert "wall_distance_reliability:=best_effort" in res.stdout
+    assert (rows.get("topic depth"), rows.get("depth conventions")) == (SKIP, SKIP), res.stdout  # no depth sensor: optional
     # what it does right
     assert {r: rows.get(r) for r in ("topic imu", "qos imu", "rate imu", "imu frame", "gravity at rest")} == \
         dict.fromkeys(("topic imu", "qos imu", "rate imu", "imu frame", "gravity at rest"), PASS), res.stdout

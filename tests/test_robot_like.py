@@ -24,7 +24,7 @@ import time
 import numpy as np
 import pytest
 
-from huhr_core.graph import CONTROLLERS, SENSORS, controller_inputs
+from huhr_core.graph import CONTROLLERS, SENSORS, controller_inputs, optional_inputs
 from huhr_ros.msgs import stamp_ns
 from huhr_ros.testing import DiagnosticsWatch, Graph, NodeProcess, ros_test_env, unique_namespace
 
@@ -77,7 +77,7 @@ def _steady(reports: list, start: float, end: float) -> dict[str, dict[str, int]
 
 
 def _node_params(name: str, scenario: str) -> dict:
-    inputs = controller_inputs()[name]
+    inputs = controller_inputs()[name] + optional_inputs()[name]
     return {"scenario": scenario, "diagnostics_period": 0.2, "use_sim_time": False,
             **{f"{topic}_reliability": "best_effort" for topic in SENSORS if topic in inputs}}
 

@@ -87,7 +87,8 @@ def test_the_scene_decodes_without_project_types(scene_bag: Path, recorded: dict
     assert [len(recorded[t]) for t in ("/tf_static", "/robot_description", "/huhr/planes")] == [1, 1, 1]
     assert "<robot name=\"huhr\"" in recorded["/robot_description"][0][1].data
     static_tfs = {tf.child_frame_id: tf.header.frame_id for tf in recorded["/tf_static"][0][1].transforms}
-    assert static_tfs == {"imu": "base_link", "range_sensor": "base_link", **{f"thruster_{j}": "base_link" for j in range(1, 9)}}
+    assert static_tfs == {"imu": "base_link", "range_sensor": "base_link", "depth_sensor": "base_link",
+                          **{f"thruster_{j}": "base_link" for j in range(1, 9)}}
     seen: dict[str, int] = {}
     for path in sorted(scene_bag.glob("*.mcap")):
         with path.open("rb") as f:
@@ -95,7 +96,7 @@ def test_the_scene_decodes_without_project_types(scene_bag: Path, recorded: dict
                     topics=sorted(SCENE)):
                 seen[channel.topic] = seen.get(channel.topic, 0) + 1
                 if channel.topic == "/tf_static":
-                    assert len(decoded.transforms) == 10
+                    assert len(decoded.transforms) == 11  # imu, range_sensor, depth_sensor, thruster_1..8
     assert set(seen) == SCENE
 
 

@@ -21,10 +21,16 @@ dropped out, a node upstream died) each step, also from a watchdog tick (/clock,
 command again: the adhesion that keeps the stance legs pressed to their wall (the cpg node
 freezes the gait meanwhile). /diagnostics is ERROR until every input is back.
 
+Depth (optional, huhr_core.graph): it also subscribes to ``depth`` (sensor_msgs/FluidPressure, the
+depth sensor's absolute pressure, Pa, frame ``depth_sensor``) with the QoS of the other sensors
+(``depth_reliability``) and keeps the latest valid reading (:attr:`AllocatorNode.depth`, checked by
+huhr_ros.msgs.depth_pressure; a bad one is counted as ``rejected_depth``). It is not joined and not
+watched: no step waits for it, and a driver without it runs the node as before.
+
 Topics (relative; default namespace /huhr); QoS and time: huhr_ros.qos, huhr_ros.node (docs/nodes.md):
   subscribes  imu (sensor_msgs/Imu), joint_states (sensor_msgs/JointState), gait_mode
               (huhr_msgs/GaitMode), cpg_state (huhr_msgs/CpgState), hip_efforts (huhr_msgs/HipEfforts),
-              /clock when use_sim_time
+              depth (sensor_msgs/FluidPressure, optional), /clock when use_sim_time
   publishes   thrust (huhr_msgs/ThrusterCommand), /diagnostics
 
 The IMU and the joints are read through the driver mapping (huhr_ros.mapping): the IMU's
@@ -41,9 +47,10 @@ Parameters:
 from __future__ import annotations
 
 import sys
+from typing import NamedTuple
 
 import numpy as np
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from huhr_core.allocation import ThrustPlanner
 from huhr_core.attitude import attitude_from_matrix, body_attitude
@@ -58,6 +65,15 @@ from huhr_ros.params import declare_node_parameter
 from huhr_ros.sync import Joined
 
 INPUTS = ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts")
+OPTIONAL = ("depth",)
+"""Taken when a driver publishes it, never waited for (huhr_core.graph: the allocator's optional inputs)."""
+
+
+class DepthSample(NamedTuple):
+    """The latest valid depth reading: its stamp (ns) and the absolute pressure (Pa)."""
+
+    stamp_ns: int
+    pressure: float
 
 
 class AllocatorNode(ControllerNode):
@@ -65,7 +81,7 @@ class AllocatorNode(ControllerNode):
     safe_text = "adhesion thrust held (the last command)"
 
     def start(self) -> None:
-        self.setup_common(INPUTS, on_params=self._on_params)
+        self.setup_common((*INPUTS, *OPTIONAL), on_params=self._on_params)
         name = declare_node_parameter(self, "scenario", "paper", "scenario name or file: the plane pitches")
         self.scenario = load_scenario(name)
         self.pitches = self.scenario.pitches
@@ -78,13 +94,30 @@ class AllocatorNode(ControllerNode):
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance_and_heading_error), qos.CONTROL)
         self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
+        self.depth: DepthSample | None = None
+        """The latest valid reading of ``depth`` (None before the first, or without a depth sensor)."""
+        self.subscribe(FluidPressure, "depth", self._on_depth, qos.CONTROL)
         self.join = self.make_join("imu", INPUTS[1:])
         self.setup_watchdog(INPUTS)
+        self.diag.extra["depth_samples"] = 0
         self._last: ThrusterCommand | None = None
         t = self.params.thrusters
         mapped = describe(self.mapping)
         self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}"
                                + (f"; driver mapping: {mapped}" if mapped else ""))
+
+    def _on_depth(self, msg: FluidPressure) -> None:
+        """A depth reading: checked (msgs.depth_pressure, a stamp not from the future) and kept as the latest."""
+        t = msgs.stamp_ns(msg.header.stamp)
+        if not self._plausible("depth", t):
+            self.diag.reject("depth", f"stamp {t / 1e9:.9g} s is from the future")
+            return
+        pressure, reason = msgs.depth_pressure(msg)
+        if pressure is None:
+            self.diag.reject("depth", reason)
+            return
+        self.depth = DepthSample(t, pressure)
+        self.diag.extra["depth_samples"] += 1
 
     def _joints(self, msg: JointState) -> tuple[object, str]:
         """(q, dq) in the paper's convention (msgs.joint_reading), with the absurd-velocity bound of the parameter file."""

@@ -1,7 +1,7 @@
 """The sim bridge node ``sim_bridge``: HUHR's MuJoCo model on the ROS 2 graph.
 
-It stands where a real HUHR driver would: it publishes the IMU, the hip encoders and the forward
-range, takes hip torques and thrusts, and is the clock of the run (``/clock``, sim time). All
+It stands where a real HUHR driver would: it publishes the IMU, the hip encoders, the forward
+range and the depth sensor's pressure, takes hip torques and thrusts, and is the clock of the run (``/clock``, sim time). All
 physics lives in :mod:`huhr_sim_bridge.sim`; all message building and command validation in
 :mod:`huhr_sim_bridge.convert`. This module only wires them to topics and runs the step loop.
 
@@ -34,7 +34,7 @@ restarts a crashed node it sets both to 0.2 s, so that sim time goes on at a ste
 time under the command-silence rule and the other nodes' safe outputs.
 
 Fault injection: a scenario's ``faults: - {drop: imu, at: S, duration: S}`` silences that sensor
-topic (imu, joint_states or wall_distance) over [at, at + duration) of sim time. In lockstep the
+topic (imu, joint_states, wall_distance or depth) over [at, at + duration) of sim time. In lockstep the
 bridge then waits at most ``fault_lockstep_timeout`` for a step's commands: until the
 controllers' watchdogs trip (``safety.watchdog_timeout``) none can come, and sim time must go on.
 When a dropped sensor comes back, its first sample decides whether the controllers judge it back
@@ -82,7 +82,7 @@ from rclpy.executors import Executor, ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState, Range
+from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
 from std_srvs.srv import Trigger
 
 from huhr_core.errors import HuhrError, ParameterError
@@ -258,7 +258,7 @@ def _parameter_table() -> dict[str, tuple[Any, ParameterDescriptor, str, str]]:
         # driver emulation (huhr_sim_bridge.emulation): all off by default
         "sensor_reliability": (
             "reliable",
-            d(ParameterType.PARAMETER_STRING, "QoS reliability of imu, joint_states and wall_distance: reliable, or best_effort "
+            d(ParameterType.PARAMETER_STRING, "QoS reliability of imu, joint_states, wall_distance and depth: reliable, or best_effort "
               "(rclpy's qos_profile_sensor_data, as a driver usually publishes)", additional_constraints="one of: reliable, best_effort"),
             "must be a string, 'reliable' or 'best_effort'", "",
         ),
@@ -465,6 +465,7 @@ class SimBridge(Node):
         self._pub_imu = self.create_publisher(Imu, "imu", q_sensors)
         self._pub_joints = self.create_publisher(JointState, "joint_states", q_sensors)
         self._pub_range = self.create_publisher(Range, "wall_distance", q_sensors)
+        self._pub_depth = self.create_publisher(FluidPressure, "depth", q_sensors)
         self._pub_truth = self.create_publisher(Odometry, "sim/ground_truth", q)
         self._pub_contacts = self.create_publisher(LegContacts, "sim/leg_contacts", q)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", q)
@@ -638,6 +639,9 @@ class SimBridge(Node):
         reading = sim.wall_distance()  # read (and its noise drawn) even when dropped: the noise stream is that of a run without it
         if self._keep("wall_distance", draw):
             self._publish_sample("wall_distance", self._pub_range, convert.range_msg(reading, stamp))
+        pressure = sim.depth()  # the same: its own generator (huhr_sim_bridge.sim.DEPTH_STREAM) draws whether or not it goes out
+        if self._keep("depth", draw):
+            self._publish_sample("depth", self._pub_depth, convert.depth_msg(pressure, stamp))
         # evaluation only, noise-free (no draw from the noise generator): built only when someone listens
         if self._pub_truth.get_subscription_count():
             self._pub_truth.publish(convert.odometry_msg(sim.ground_truth(), stamp))

@@ -32,8 +32,9 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState, Range
+from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
 
+from huhr_core.depth import DEPTH_FRAME
 from huhr_msgs.msg import LegContacts
 from huhr_ros.mapping import DriverMapping, driver_joints, mounted_imu
 
@@ -192,6 +193,17 @@ def range_msg(reading: Any, stamp: Time, frame_id: str = RANGE_FRAME, variance: 
     msg.max_range = float(reading.max_range)
     msg.range = float(reading.range)
     msg.variance = float(variance)
+    return msg
+
+
+def depth_msg(reading: Any, stamp: Time, frame_id: str = DEPTH_FRAME) -> FluidPressure:
+    """sensor_msgs/FluidPressure from a DepthReading: the absolute pressure (Pa) at the depth
+    sensor and its variance (Pa^2)."""
+    msg = FluidPressure()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.fluid_pressure = float(reading.pressure)
+    msg.variance = float(reading.variance)
     return msg
 
 

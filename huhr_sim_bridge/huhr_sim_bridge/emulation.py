@@ -6,8 +6,8 @@ robot), reads the hip encoders a few milliseconds after the IMU, and loses a sam
 The bridge's emulation parameters reproduce that; all of them default to off, and then the bridge
 publishes exactly what it publishes without them.
 
-- ``sensor_reliability`` (``reliable`` | ``best_effort``): the QoS of imu, joint_states and
-  wall_distance;
+- ``sensor_reliability`` (``reliable`` | ``best_effort``): the QoS of the sensor topics (imu,
+  joint_states, wall_distance, depth);
 - ``stamp_clock`` (``sim`` | ``wall``): ``wall`` stamps each sensor message with the system clock
   when it is taken (realtime mode at real_time_factor 1, no ``/clock``); the physics still steps
   one control period per step;
@@ -37,7 +37,15 @@ SENSOR_TOPICS = SENSORS
 STREAM_TAG = 0x48554852
 """Mixed into the seed of every emulation generator ("HUHR"), so that none is the simulator's
 ``default_rng(seed)``."""
-_OFFSET_STREAM = len(SENSOR_TOPICS)
+_OFFSET_STREAM = 3
+"""The stream of the joint_states offsets: the one after the streams of imu, joint_states and
+wall_distance (0, 1, 2). A sensor topic the contract gained after them (depth) takes a stream after
+this one, so that a seed draws the same offsets and the same drops of those three as without it."""
+
+
+def _stream(i: int) -> int:
+    """The stream of the i-th sensor topic of SENSOR_TOPICS (skipping the offsets' stream)."""
+    return i if i < _OFFSET_STREAM else i + 1
 
 
 @dataclass(frozen=True)
@@ -105,7 +113,8 @@ class SensorDraws:
         self.reset()
 
     def reset(self) -> None:
-        self._rngs = [np.random.default_rng([STREAM_TAG, self.seed, i]) for i in range(len(SENSOR_TOPICS) + 1)]
+        self._rngs = [np.random.default_rng([STREAM_TAG, self.seed, _stream(i)]) for i in range(len(SENSOR_TOPICS))]
+        self._offset_rng = np.random.default_rng([STREAM_TAG, self.seed, _OFFSET_STREAM])
 
     def next(self) -> StepDraw:
         """The draw of the next step. A topic's drops depend only on the seed and the step count,
@@ -116,7 +125,7 @@ class SensorDraws:
         else:
             dropped = frozenset()
         lo, hi = e.joint_stamp_offset_min, e.joint_stamp_offset_max
-        offset = self._rngs[_OFFSET_STREAM].uniform(lo, hi) if hi > lo else lo
+        offset = self._offset_rng.uniform(lo, hi) if hi > lo else lo
         if not dropped and offset == 0.0:
             return NOTHING
         return StepDraw(dropped, round(offset * 1e9))

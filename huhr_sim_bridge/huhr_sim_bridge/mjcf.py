@@ -140,6 +140,7 @@ def build_mjcf(
         add(inertial)
     add('      <site name="imu" size="0.01"/>')
     r_b = np.asarray(p.hydro.center_of_buoyancy) + np.asarray(plant.cob_offset)
+    add(f'      <site name="depth_sensor" pos="{_v(p.sensors.depth_sensor_position)}" size="0.01" rgba="1 0 1 1"/>')
     add(f'      <site name="center_of_buoyancy" pos="{_v(r_b)}" size="0.012" rgba="0 1 0 1"/>')
     add('      <site name="range_sensor" zaxis="1 0 0" size="0.01"/>')
     layout = thruster_layout(p)

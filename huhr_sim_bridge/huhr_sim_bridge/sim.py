@@ -14,10 +14,13 @@ gravity acts on every body at its own centre of mass.
 Sensors (what a real driver would publish): the IMU with the paper's noise (roll/pitch
 0.05 deg RMS, yaw 1 deg RMS, applied as a small rotation in the world frame so it stays defined
 on a vertical wall), hip encoders quantised to 0.01 deg (position in [0, 2 pi), the paper's q_i;
-velocity the difference of quantised positions over the control period), and the forward range
-d. Ground truth and leg contacts are for evaluation only. Noise comes from one seeded generator,
-so the same seed and the same commands give the same run, bit for bit on one machine (another CPU
-changes the last bits of the arithmetic, and the closed loop amplifies them).
+velocity the difference of quantised positions over the control period), the forward range
+d, and the depth sensor's absolute pressure (the hydrostatic law of huhr_core.depth at the site
+``depth_sensor``, with ``sensors.depth_noise``). Ground truth and leg contacts are for evaluation
+only. Noise comes from one seeded generator, so the same seed and the same commands give the same
+run, bit for bit on one machine (another CPU changes the last bits of the arithmetic, and the
+closed loop amplifies them); the depth sensor's noise from a second one (DEPTH_STREAM), so that
+reading it or not leaves the other sensors' noise as it is.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
+from huhr_core.depth import DEPTH_FRAME, DepthModel
 from huhr_core.errors import HuhrError
 from huhr_core.geometry import N_LEGS, N_THRUSTERS, TRIPOD_B
 from huhr_core.params import Params
@@ -40,6 +44,9 @@ from huhr_sim_bridge.plant import Plant, true_buoyancy
 
 JOINT_NAMES = tuple(f"hip_{i + 1}" for i in range(N_LEGS))
 
+DEPTH_STREAM = 0x44455054
+"""Mixed into the seed of the depth sensor's noise generator ("DEPT"), so that it is not the
+generator of the other sensors (``default_rng(seed)``) nor one of the emulation's."""
 
 class CommandError(HuhrError, ValueError):
     """A command that must not reach MuJoCo: wrong length or non-finite values."""
@@ -71,6 +78,14 @@ class RangeReading:
 
 
 @dataclass(frozen=True)
+@dataclass(frozen=True)
+class DepthReading:
+    pressure: float
+    """Absolute pressure at the sensor, Pa."""
+    variance: float
+    """Pa^2 (sensors.depth_noise squared)."""
+
+
 class GroundTruth:
     position: NDArray[np.float64]
     orientation_xyzw: NDArray[np.float64]
@@ -169,6 +184,8 @@ class HuhrSim:
         self._thruster = np.array([m.actuator(f"T{j + 1}_thrust").id for j in range(N_THRUSTERS)])
         self._buoyancy = m.actuator("buoyancy").id
         self._leg_body = np.array([m.body(f"leg_{i + 1}").id for i in range(N_LEGS)])
+        self._depth_site = m.site(DEPTH_FRAME).id
+        self.depth_model = DepthModel.from_params(params)
         self._plane_geoms = {m.geom(f"plane_{k}").id for k in range(len(pitches))}
         names = ("imu_orientation", "imu_gyro", "imu_accel", "wall_range")
         self._sensor = {name: (m.sensor(name).adr[0], m.sensor(name).dim[0]) for name in names}
@@ -218,6 +235,7 @@ class HuhrSim:
 
     @property
     def time(self) -> float:
+        self._depth_rng = np.random.default_rng([DEPTH_STREAM, self._seed if seed is None else seed])
         """Sim time since reset, s."""
         return float(self.data.time)
 
@@ -337,6 +355,13 @@ class HuhrSim:
         return GroundTruth(
             position=np.array(d.qpos[0:3]),
             orientation_xyzw=np.array([x, y, z, w]),
+    def depth(self) -> DepthReading:
+        """Absolute pressure at the depth sensor's site (Pa) from its true height, with
+        ``sensors.depth_noise`` drawn from the depth sensor's own generator (module docstring)."""
+        noise = self.params.sensors.depth_noise
+        true = self.depth_model.pressure(float(self.data.site_xpos[self._depth_site, 2]))
+        return DepthReading(pressure=true + float(self._depth_rng.normal(scale=noise)), variance=noise * noise)
+
             linear_velocity=np.array(d.qvel[0:3]),
             angular_velocity=np.array(d.qvel[3:6]),  # a free joint's angular velocity is in the body frame
         )

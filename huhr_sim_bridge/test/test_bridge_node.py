@@ -124,7 +124,7 @@ class Controller:
         from nav_msgs.msg import Odometry
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
-        from sensor_msgs.msg import Imu, JointState
+        from sensor_msgs.msg import FluidPressure, Imu, JointState
         from std_srvs.srv import Trigger
 
         from huhr_msgs.msg import HipEfforts, ThrusterCommand
@@ -140,6 +140,7 @@ class Controller:
         self.joint_stamps: list[int] = []
         self.joint_wall: list[float] = []  # arrival, time.monotonic()
         self.imu_stamps: list[int] = []
+        self.depth: dict[int, tuple[str, float]] = {}  # stamp -> (frame_id, absolute pressure in Pa)
         self.clock_stamps: list[int] = []
         self.truth: list[tuple[int, np.ndarray]] = []
         self.orientation: dict[int, np.ndarray] = {}  # stamp -> base_link's true orientation (x, y, z, w)
@@ -148,6 +149,8 @@ class Controller:
         self.pub_thrust = self.node.create_publisher(ThrusterCommand, "thrust", qos)
         self.node.create_subscription(JointState, "joint_states", self._on_joints, qos)
         self.node.create_subscription(Imu, "imu", lambda m: self.imu_stamps.append(stamp_ns(m.header.stamp)), qos)
+        self.node.create_subscription(FluidPressure, "depth", lambda m: self.depth.__setitem__(
+            stamp_ns(m.header.stamp), (m.header.frame_id, m.fluid_pressure)), qos)
         self.node.create_subscription(Odometry, "sim/ground_truth", self._on_truth, qos)
         self.node.create_subscription(Clock, "/clock", lambda m: self.clock_stamps.append(stamp_ns(m.clock)), qos)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, qos)
@@ -242,6 +245,15 @@ def test_a_b_sim_time_advances_one_period_per_step_and_the_robot_rises(lockstep)
     z = np.array([p[2] for _, p in truth])
     assert z[-1] - z[0] > 0.01, f"z went from {z[0]:.4f} to {z[-1]:.4f} m"
     assert np.all(np.diff(z[len(z) // 2:]) > 0)
+    # the depth sensor: each step's pressure, in its frame, gives base_link's height within its noise (huhr_core.depth)
+    from huhr_core.depth import DEPTH_FRAME, DepthModel
+    from huhr_core.params import load_params
+
+    params = load_params()
+    model, sigma = DepthModel.from_params(params), params.sensors.depth_noise
+    err = np.array([model.base_z(ctl.depth[s][1], ctl.orientation[s]) - p[2] for s, p in truth if s in ctl.depth])
+    assert err.size >= len(truth) - 5 and {ctl.depth[s][0] for s, _ in truth if s in ctl.depth} == {DEPTH_FRAME}
+    assert np.all(np.abs(err) < 5 * model.base_z_std(sigma)), err
     assert ctl.graph.spin_until(lambda: ctl.count("steps") > 0, 5.0)
     assert ctl.count("rejected_total") == 0
     # a stale (late) answer only follows a lockstep timeout, which only discovery at start may cause
@@ -490,11 +502,11 @@ class Sensors:
 
     def __init__(self, ctl: Controller) -> None:
         from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from sensor_msgs.msg import Imu, JointState, Range
+        from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
 
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
-        self.msgs: dict[str, list] = {"imu": [], "joint_states": [], "wall_distance": []}
-        for topic, msg_type in (("imu", Imu), ("joint_states", JointState), ("wall_distance", Range)):
+        self.msgs: dict[str, list] = {"imu": [], "joint_states": [], "wall_distance": [], "depth": []}
+        for topic, msg_type in (("imu", Imu), ("joint_states", JointState), ("wall_distance", Range), ("depth", FluidPressure)):
             ctl.node.create_subscription(msg_type, topic, lambda m, t=topic: self.msgs[t].append((time.time_ns(), m)), qos)
 
     def stamps(self, topic: str) -> list[int]:
@@ -547,7 +559,7 @@ def test_a_bridge_acts_as_a_real_driver_best_effort_jittered_dropping_and_mapped
         got = [s // PERIOD_NS for s in sensors_a.stamps(topic)]
         assert set(got) <= kept and len(got) >= 0.9 * len(kept), (topic, sorted(kept - set(got)), got)
         assert int(ctl_a.diag()[f"emulated_drops_{topic}"]) == steps + 1 - len(kept) > 0, (topic, ctl_a.diag())
-    for s in sensors_a.stamps("imu") + sensors_a.stamps("wall_distance"):
+    for s in sensors_a.stamps("imu") + sensors_a.stamps("wall_distance") + sensors_a.stamps("depth"):
         assert s % PERIOD_NS == 0  # sim stamps: t_k exactly
     offsets = [(s % PERIOD_NS, plan[s // PERIOD_NS].joint_offset_ns) for s in sensors_a.stamps("joint_states")]
     assert all(got == want for got, want in offsets), offsets

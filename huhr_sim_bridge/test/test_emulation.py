@@ -112,3 +112,19 @@ def test_best_effort_alone_holds_in_lockstep() -> None:
     robot = Emulation(sensor_reliability="best_effort", stamp_clock="wall", joint_stamp_offset_min=0.002,
                       joint_stamp_offset_max=0.008, drop_rate=0.01)
     assert check(robot, **REALTIME) is None
+
+
+def test_the_first_three_topics_and_the_offsets_keep_their_streams() -> None:
+    """depth, which the contract gained after imu, joint_states and wall_distance, draws from a stream
+    after the offsets' (3): a seed drops those three and offsets joint_states as without it."""
+    from huhr_sim_bridge.emulation import STREAM_TAG
+
+    assert SENSOR_TOPICS[:3] == ("imu", "joint_states", "wall_distance") and "depth" in SENSOR_TOPICS
+    e, seed, n = Emulation(drop_rate=0.1, joint_stamp_offset_min=0.001, joint_stamp_offset_max=0.009), 4, 200
+    streams = {i: np.random.default_rng([STREAM_TAG, seed, i]) for i in range(5)}
+    expected = []
+    for _ in range(n):
+        r = {t: streams[i].random() for i, t in zip((0, 1, 2, 4), SENSOR_TOPICS)}
+        offset = streams[3].uniform(0.001, 0.009)
+        expected.append((frozenset(t for t, v in r.items() if v < e.drop_rate), round(offset * 1e9)))
+    assert [(d.dropped, d.joint_offset_ns) for d in _draws(e, seed, n)] == expected

@@ -42,6 +42,8 @@
       center_of_buoyancy: [0.0, 0.0, 0.03]  # r_B in base_link, m, feasibility
       water_density: 1000.0           # kg/m^3
       water_viscosity: 0.0009         # Pa s
+      surface_pressure: 101325.0      # Pa, absolute pressure at the water surface: the standard atmosphere (ISO 2533)
+      surface_z: 3.0                  # m, world z of the water surface: the floor (z = 0) of the paper's 3 m x 3 m x 10 m pool (Sec. IV) 3 m under it; chosen (the paper does not say which side is the depth)
     sensors:
       imu_roll_pitch_noise_deg: 0.05  # RMS, paper
       imu_yaw_noise_deg: 1.0          # RMS, paper
@@ -50,6 +52,8 @@
       accel_noise: 0.02               # m/s^2 RMS, chosen (not in the paper)
       range_noise: 0.005              # m RMS of the forward range d, chosen
       range_max: 5.0                  # m, beyond this the range reads +inf, chosen
+      depth_sensor_position: [-0.30, 0.0, 0.03]  # m in base_link: the depth (pressure) sensor on the rear face of the hull, 3 cm above the centre of mass, chosen
+      depth_noise: 20.0               # Pa RMS of the absolute pressure (2 mm of water), chosen: the resolution of a 30 bar MEMS depth sensor (MS5837-30BA, 0.2 mbar at its finest oversampling) read at the 50 Hz control rate
     sim:
       timestep: 0.002                 # s, physics step (<= 2 ms), feasibility
       friction_torsion: 0.005         # torsional friction of contacts, chosen

@@ -12,8 +12,8 @@ recorded samples (:class:`Recording`); :func:`gather` records them from the grap
 Passive rules (names relative to the namespace):
 
 - ``topic X``: ``imu`` (sensor_msgs/Imu) and ``joint_states`` (sensor_msgs/JointState) are
-  there; ``wall_distance`` (sensor_msgs/Range) and ``/clock`` are optional (SKIP when absent);
-  each with its type and one publisher.
+  there; ``wall_distance`` (sensor_msgs/Range), ``depth`` (sensor_msgs/FluidPressure) and
+  ``/clock`` are optional (SKIP when absent); each with its type and one publisher.
 - ``qos X``: the controllers subscribe reliable by default; a best-effort publisher FAILs with
   the controllers' parameter that makes them accept it (``imu_reliability:=best_effort``, ...).
 - ``rate X``: the median stamp period within :data:`PERIOD_TOL` of ``control.period``;
@@ -32,6 +32,9 @@ Passive rules (names relative to the namespace):
 - ``imu frame``: ``header.frame_id`` is ``--imu-frame`` (``base_link``).
 - ``range conventions``: REP-117: min_range <= max_range, a known radiation_type, a reading
   in [min_range, max_range] or +inf (nothing in range), -inf (too close), NaN (invalid).
+- ``depth conventions``: ``header.frame_id`` is ``depth_sensor`` (the frame whose offset in
+  base_link turns the pressure into base_link's height), ``fluid_pressure`` an absolute pressure
+  above zero (Pa), ``variance`` >= 0 (0: unknown).
 - ``gravity at rest``: the median |linear_acceleration| (specific force) of the samples whose
   gyro reads under :data:`STILL_GYRO` within :data:`GRAVITY_TOL` of ``hydro.gravity``.
 
@@ -69,6 +72,7 @@ from typing import Any
 
 import numpy as np
 
+from huhr_core.depth import DEPTH_FRAME
 from huhr_core.errors import HuhrError
 from huhr_core.graph import SENSORS, TOPIC_TYPES
 from huhr_core.pd import pd_torque
@@ -163,6 +167,14 @@ class RangeSample:
 
 
 @dataclass(frozen=True)
+class DepthSample:
+    stamp_ns: int
+    frame_id: str
+    fluid_pressure: float
+    variance: float
+
+
+@dataclass(frozen=True)
 class DiagSample:
     stamp_ns: int
     name: str
@@ -198,6 +210,7 @@ class Recording:
     imu: list[ImuSample] = field(default_factory=list)
     joints: list[JointSample] = field(default_factory=list)
     ranges: list[RangeSample] = field(default_factory=list)
+    depths: list[DepthSample] = field(default_factory=list)
     diagnostics: list[DiagSample] = field(default_factory=list)
     actuation: Actuation | None = None
 
@@ -406,6 +419,8 @@ def rule_finite(topic: str, samples: Sequence[Any]) -> Row:
             fields = _imu_numbers(s)
         elif isinstance(s, JointSample):
             fields = {"position": s.position, "velocity": s.velocity, "effort": s.effort}
+        elif isinstance(s, DepthSample):
+            fields = {"fluid_pressure": [s.fluid_pressure], "variance": [s.variance]}
         else:
             fields = {"field_of_view": [s.field_of_view], "min_range": [s.min_range], "max_range": [s.max_range]}
         for key, values in fields.items():
@@ -505,6 +520,29 @@ def rule_range(ranges: Sequence[RangeSample], present: bool) -> Row:
     return Row("range conventions", PASS, ", ".join(f"{n} {k}" for k, n in kinds.items() if n), bound)
 
 
+def depth_problem(s: DepthSample) -> str:
+    """Why a FluidPressure sample of the depth sensor breaks the contract, or ''."""
+    if s.frame_id != DEPTH_FRAME:
+        return f"frame_id {s.frame_id!r}, not {DEPTH_FRAME!r}"
+    if not (math.isfinite(s.fluid_pressure) and s.fluid_pressure > 0.0):
+        return f"fluid_pressure {s.fluid_pressure:g} Pa: not an absolute pressure above zero"
+    if not (math.isfinite(s.variance) and s.variance >= 0.0):
+        return f"variance {s.variance:g}: not >= 0"
+    return ""
+
+
+def rule_depth(depths: Sequence[DepthSample], present: bool) -> Row:
+    bound = f"frame_id {DEPTH_FRAME!r}, fluid_pressure > 0 Pa (absolute), variance >= 0"
+    if not depths:
+        return Row("depth conventions", SKIP, "no depth" if not present else "no depth samples", bound)
+    for s in depths:
+        problem = depth_problem(s)
+        if problem:
+            return Row("depth conventions", FAIL, f"at {s.stamp_ns} ns: {problem}", bound)
+    p = np.array([s.fluid_pressure for s in depths])
+    return Row("depth conventions", PASS, f"{p.size} samples, {float(p.min()):.6g} .. {float(p.max()):.6g} Pa", bound)
+
+
 def rule_gravity(imu: Sequence[ImuSample], lim: Limits) -> Row:
     """The specific force at rest: |linear_acceleration| ~ g (the accelerometer reads minus gravity)."""
     bound = f"median |a| = {lim.gravity:g} +- {GRAVITY_TOL:g} m/s^2 while |w| < {STILL_GYRO:g} rad/s"
@@ -522,7 +560,7 @@ def rule_gravity(imu: Sequence[ImuSample], lim: Limits) -> Row:
 
 def passive_rules(rec: Recording, lim: Limits) -> list[Row]:
     rows = rule_topics(rec) + rule_qos(rec)
-    by_topic: dict[str, Sequence[Any]] = {"imu": rec.imu, "joint_states": rec.joints, "wall_distance": rec.ranges}
+    by_topic: dict[str, Sequence[Any]] = {"imu": rec.imu, "joint_states": rec.joints, "wall_distance": rec.ranges, "depth": rec.depths}
     for topic in SENSORS:
         if topic not in REQUIRED and not _present(rec, topic):
             continue
@@ -532,7 +570,8 @@ def passive_rules(rec: Recording, lim: Limits) -> list[Row]:
     rows += [rule_joint_names(rec.joints, lim.joint_names), rule_joint_positions(rec.joints, lim)]
     rows += [rule_finite(topic, by_topic[topic]) for topic in SENSORS if topic in REQUIRED or _present(rec, topic)]
     rows += [rule_imu_covariance(rec.imu), rule_quaternion(rec.imu), rule_imu_frame(rec.imu, lim.imu_frame),
-             rule_range(rec.ranges, _present(rec, "wall_distance")), rule_gravity(rec.imu, lim)]
+             rule_range(rec.ranges, _present(rec, "wall_distance")), rule_depth(rec.depths, _present(rec, "depth")),
+             rule_gravity(rec.imu, lim)]
     return rows
 
 
@@ -727,6 +766,10 @@ def _range_sample(m: Any) -> RangeSample:
                        float(m.min_range), float(m.max_range), float(m.range))
 
 
+def _depth_sample(m: Any) -> DepthSample:
+    return DepthSample(_stamp(m.header.stamp), str(m.header.frame_id), float(m.fluid_pressure), float(m.variance))
+
+
 def _stamp(t: Any) -> int:
     return int(t.sec) * 1_000_000_000 + int(t.nanosec)
 
@@ -754,7 +797,7 @@ def _read_graph(node: Any, rec: Recording) -> None:
 def gather(namespace: str, duration: float, lim: Limits, actuate: bool) -> Recording:
     """Listen to the driver for ``duration`` wall seconds (then, with ``actuate``, command and fall silent)."""
     from diagnostic_msgs.msg import DiagnosticArray
-    from sensor_msgs.msg import Imu, JointState, Range
+    from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
 
     from huhr_ros.processes import Graph
 
@@ -771,7 +814,7 @@ def gather(namespace: str, duration: float, lim: Limits, actuate: bool) -> Recor
         _read_graph(node, rec)
         makers: dict[str, tuple[type, Callable[[Any], Any], list]] = {
             "imu": (Imu, _imu_sample, rec.imu), "joint_states": (JointState, _joint_sample, rec.joints),
-            "wall_distance": (Range, _range_sample, rec.ranges)}
+            "wall_distance": (Range, _range_sample, rec.ranges), "depth": (FluidPressure, _depth_sample, rec.depths)}
         for topic, (cls, convert, into) in makers.items():
             name = rec.name(topic)
             if rec.types.get(name) == [TOPIC_TYPES[topic]]:

@@ -32,6 +32,9 @@ class NodeSpec:
     """Topics it publishes each step, in the order it publishes them."""
     operator: tuple[str, ...] = ()
     """Unstamped operator topics it subscribes to (they may have no publisher)."""
+    optional: tuple[str, ...] = ()
+    """Stepped topics it also subscribes to when a driver publishes them: not waited for before a
+    run, not joined, not watched; a driver without them runs everything that does not need them."""
 
 
 TOPIC_TYPES: dict[str, str] = {
@@ -39,6 +42,7 @@ TOPIC_TYPES: dict[str, str] = {
     "imu": "sensor_msgs/msg/Imu",
     "joint_states": "sensor_msgs/msg/JointState",
     "wall_distance": "sensor_msgs/msg/Range",
+    "depth": "sensor_msgs/msg/FluidPressure",
     "desired_yaw": "std_msgs/msg/Float64",
     "gait_mode": "huhr_msgs/msg/GaitMode",
     "cpg_state": "huhr_msgs/msg/CpgState",
@@ -51,9 +55,10 @@ TOPIC_TYPES: dict[str, str] = {
 }
 """Each topic's message type (``pkg/msg/Name``)."""
 
-SENSORS: tuple[str, ...] = ("imu", "joint_states", "wall_distance")
+SENSORS: tuple[str, ...] = ("imu", "joint_states", "wall_distance", "depth")
 """The sensor topics of the driver contract, in the order the bridge publishes them each step
-(huhr_sim_bridge.bridge_node); the replays send them so."""
+(huhr_sim_bridge.bridge_node); the replays send them so. ``depth`` is the absolute pressure of the
+depth sensor (Pa, huhr_core.depth), an optional input of the allocator."""
 OPERATOR: tuple[str, ...] = ("desired_yaw",)
 """Unstamped operator topics, sent between steps."""
 SIM_TRUTH: tuple[str, ...] = ("sim/ground_truth", "sim/leg_contacts")
@@ -68,10 +73,11 @@ CONTROLLERS: tuple[NodeSpec, ...] = (
     NodeSpec("hip_pd", "huhr_cpg.hip_pd_node", "huhr_cpg", "hip_pd_node",
              inputs=("joint_states", "hip_targets"), outputs=("hip_efforts",)),
     NodeSpec("allocator", "huhr_allocator.allocator_node", "huhr_allocator", "allocator_node",
-             inputs=("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"), outputs=("thrust",)),
+             inputs=("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"), outputs=("thrust",),
+             optional=("depth",)),
 )
 """The four controller nodes, in the order a step flows through them. The cpg takes joint_states
-and thrust for its watchdog only."""
+and thrust for its watchdog only; the allocator keeps the latest ``depth`` when there is one."""
 BRIDGE = NodeSpec("bridge", "huhr_sim_bridge.bridge_node", "huhr_sim_bridge", "bridge_node",
                   inputs=("hip_efforts", "thrust"), outputs=("/clock", *SENSORS, *SIM_TRUTH))
 """The simulator bridge, the stand-in for the robot's driver."""
@@ -98,6 +104,11 @@ def controller_inputs() -> dict[str, tuple[str, ...]]:
 def controller_outputs() -> dict[str, tuple[str, ...]]:
     """Node name -> what it publishes each step, in its order."""
     return {node.name: node.outputs for node in CONTROLLERS}
+
+
+def optional_inputs() -> dict[str, tuple[str, ...]]:
+    """Node name -> the stepped topics it takes when they are there (never waited for)."""
+    return {node.name: node.optional for node in CONTROLLERS}
 
 
 def consumers(topic: str, with_bridge: bool = True) -> int:

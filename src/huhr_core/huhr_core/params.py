@@ -35,11 +35,13 @@ def spec(
     lt: float | None = None,
     le: float | None = None,
     length: int | None = None,
-    absent: float | None = None,
+    absent: float | tuple[float, ...] | None = None,
 ) -> Any:
     """A required dataclass field with its unit, description and range rule. ``absent``: the value
     of a parameter file that does not have the key (a switch whose 1 is what such files ran, so
-    that the copies recorded runs keep beside their bags still load); without it the key is required."""
+    that the copies recorded runs keep beside their bags still load; for the depth sensor's keys, which such runs never
+    read, the sensor at base_link's origin, noise-free, under a surface at z = 0 and one atmosphere); without it the key
+    is required."""
     return field(
         metadata={"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le, "length": length, "absent": absent}
     )
@@ -91,6 +93,9 @@ class Hydro:
     )
     water_density: float = spec("kg/m^3", "water density", ge=0)
     water_viscosity: float = spec("Pa s", "water dynamic viscosity", ge=0)
+    surface_pressure: float = spec("Pa", "absolute pressure at the water's free surface (the depth sensor's zero depth)", gt=0,
+                                   absent=101325.0)
+    surface_z: float = spec("m", "world height (ENU z) of the water's free surface in the simulated tank", absent=0.0)
 
 
 @dataclass(frozen=True)
@@ -102,6 +107,9 @@ class Sensors:
     accel_noise: float = spec("m/s^2", "IMU linear acceleration noise, RMS", ge=0)
     range_noise: float = spec("m", "forward range noise, RMS", ge=0)
     range_max: float = spec("m", "forward range limit", gt=0)
+    depth_sensor_position: tuple[float, float, float] = spec("m", "the depth (pressure) sensor in base_link (REP-103)", length=3,
+                                                             absent=(0.0, 0.0, 0.0))
+    depth_noise: float = spec("Pa", "depth sensor absolute-pressure noise, RMS", ge=0, absent=0.0)
 
 
 @dataclass(frozen=True)

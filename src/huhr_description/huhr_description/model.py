@@ -6,9 +6,10 @@ huhr_sim_bridge.mjcf, which the tests check:
 
 - hip joint ``hip_i`` (i = 1..6): parent ``base_link``, child ``leg_i``, at the hip position,
   about base_link +y (the MJCF's hinge axis);
-- frames ``imu`` (at the origin, base_link's axes), ``range_sensor`` (at the origin, z forward)
-  and ``thruster_1`` .. ``thruster_8`` (z along the thrust direction of T1..T8), all children of
-  base_link, where the MJCF has its sites ``imu``, ``range_sensor`` and ``T1`` .. ``T8``. Each
+- frames ``imu`` (at the origin, base_link's axes), ``range_sensor`` (at the origin, z forward),
+  ``depth_sensor`` (at ``sensors.depth_sensor_position``, base_link's axes) and ``thruster_1`` ..
+  ``thruster_8`` (z along the thrust direction of T1..T8), all children of base_link, where the
+  MJCF has its sites ``imu``, ``range_sensor``, ``depth_sensor`` and ``T1`` .. ``T8``. Each
   frame's rotation is the one MuJoCo builds from the site's ``zaxis``: the minimal rotation
   taking +z to it (about z x zaxis), 180 degrees about x when zaxis is -z.
 
@@ -27,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from huhr_core import frames
+from huhr_core.depth import DEPTH_FRAME
 from huhr_core.geometry import arc_points, hip_positions, thruster_layout
 from huhr_core.params import Params
 
@@ -113,9 +115,11 @@ def hip_joints(p: Params) -> tuple[Joint, ...]:
 
 
 def sensor_frames(p: Params) -> tuple[Frame, ...]:
-    """imu, range_sensor, thruster_1 .. thruster_8 in base_link (z along each thrust direction)."""
+    """imu, range_sensor, depth_sensor, thruster_1 .. thruster_8 in base_link (z along each thrust direction)."""
     origin = (0.0, 0.0, 0.0)
-    out = [Frame("imu", BASE_LINK, origin, (0.0, 0.0, 0.0, 1.0)), Frame("range_sensor", BASE_LINK, origin, quat_z_to(RANGE_SENSOR_ZAXIS))]
+    identity = (0.0, 0.0, 0.0, 1.0)
+    out = [Frame("imu", BASE_LINK, origin, identity), Frame("range_sensor", BASE_LINK, origin, quat_z_to(RANGE_SENSOR_ZAXIS)),
+           Frame(DEPTH_FRAME, BASE_LINK, _vec3(p.sensors.depth_sensor_position), identity)]
     layout = thruster_layout(p)
     for j, (pos, d) in enumerate(zip(frames.vector_to_ros(layout.positions), frames.vector_to_ros(layout.directions))):
         out.append(Frame(f"thruster_{j + 1}", BASE_LINK, _vec3(pos), quat_z_to(d)))

@@ -2,8 +2,8 @@
 
 Links: ``base_link`` (the hull: a uniform box of ``hull.mass``, as the MJCF's hull geom),
 ``leg_1`` .. ``leg_6`` on ``continuous`` hips ``hip_1`` .. ``hip_6`` (limits and damping of
-``hip_motor``), and the fixed frames ``imu``, ``range_sensor``, ``thruster_1`` .. ``thruster_8``
-(huhr_description.model). A C-leg's visual and collision are the MJCF's capsule chain, written as
+``hip_motor``), and the fixed frames ``imu``, ``range_sensor``, ``depth_sensor``, ``thruster_1`` ..
+``thruster_8`` (huhr_description.model). A C-leg's visual and collision are the MJCF's capsule chain, written as
 a cylinder per capsule and a sphere at each joint of the chain (URDF has no capsule), in the
 q = 0 pose: the joint value is the paper's hip angle q (REP-103 frames, model.leg_arc). Its
 inertial is the one MuJoCo computes from the MJCF's capsules (huhr_description.inertia).

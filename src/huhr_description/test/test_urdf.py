@@ -33,7 +33,7 @@ from huhr_sim_bridge.mjcf import build_mjcf
 
 TOL = 1e-9
 URDF_FILE = Path(__file__).resolve().parents[1] / "urdf" / "huhr.urdf"
-SITES = {"imu": "imu", "range_sensor": "range_sensor", **{f"thruster_{j}": f"T{j}" for j in range(1, 9)}}
+SITES = {"imu": "imu", "range_sensor": "range_sensor", "depth_sensor": "depth_sensor", **{f"thruster_{j}": f"T{j}" for j in range(1, 9)}}
 """URDF frame link -> MJCF site."""
 LEGS = [f"leg_{i}" for i in range(1, 7)]
 

@@ -289,6 +289,8 @@
   <link name="imu"/>
   <joint name="range_sensor_joint" type="fixed"><parent link="base_link"/><child link="range_sensor"/><origin xyz="0.0 0.0 0.0" rpy="0.0 1.5707963267948963 0.0"/></joint>
   <link name="range_sensor"/>
+  <joint name="depth_sensor_joint" type="fixed"><parent link="base_link"/><child link="depth_sensor"/><origin xyz="-0.3 0.0 0.03" rpy="0.0 0.0 0.0"/></joint>
+  <link name="depth_sensor"/>
   <joint name="thruster_1_joint" type="fixed"><parent link="base_link"/><child link="thruster_1"/><origin xyz="0.25 0.15 0.0" rpy="3.141592653589793 0.0 0.0"/></joint>
   <link name="thruster_1">
     <visual><origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/><geometry><cylinder radius="0.02" length="0.02"/></geometry><material name="thruster"/></visual>

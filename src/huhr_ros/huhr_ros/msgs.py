@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from builtin_interfaces.msg import Time
 
+from huhr_core.depth import DEPTH_FRAME
 from huhr_core.frames import wrench_to_ros
 from huhr_core.mode import CLIMB, PITCH_MATCH, TRANSITION, ModeOutput
 from huhr_ros.mapping import DEFAULT_MAPPING, DriverMapping, base_imu, paper_joints
@@ -175,6 +176,25 @@ def range_distance(msg: Any) -> tuple[float | None, str]:
         lo = float(msg.min_range)
         return (lo if math.isfinite(lo) and lo >= 0 else 0.0), ""
     return r, ""
+
+
+def depth_pressure(msg: Any, frame_id: str = DEPTH_FRAME) -> tuple[float | None, str]:
+    """The absolute pressure (Pa) of a sensor_msgs/FluidPressure from the depth sensor: its
+    header.frame_id must be ``frame_id`` (the frame whose offset turns it into base_link's height,
+    huhr_core.depth), its fluid_pressure finite and above zero (an absolute pressure), its
+    variance finite and not below zero (0: unknown, as sensor_msgs defines it)."""
+    frame = msg.header.frame_id
+    if frame != frame_id:
+        return None, f"depth: header.frame_id {frame!r} is not {frame_id!r} (the frame the sensor offset is for)"
+    p = float(msg.fluid_pressure)
+    if not math.isfinite(p):
+        return None, f"depth.fluid_pressure = {p!r} is not finite"
+    if p <= 0.0:
+        return None, f"depth.fluid_pressure = {p:g} Pa is not above zero (an absolute pressure)"
+    v = float(msg.variance)
+    if not (math.isfinite(v) and v >= 0.0):
+        return None, f"depth.variance = {v!r} is not a finite value >= 0"
+    return p, ""
 
 
 def mode_output(msg: Any, t: float, pitches: Sequence[float]) -> tuple[ModeOutput | None, str]:
