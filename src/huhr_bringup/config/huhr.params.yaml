@@ -104,3 +104,37 @@
       command_timeout: 0.1            # s without hip_efforts/thrust: the driver holds the legs and the thrust, chosen
       thrust_hold: 2.0                # s the driver then holds the last thrust (adhesion), chosen
       thrust_ramp: 2.0                # s over which it then ramps the thrust to zero, chosen
+    swim:                             # the swim controller, beyond the paper (huhr_core.swim, docs/swim.md); all chosen
+      cruise_height: 0.5              # m, z_land: base_link's height held while swimming (the swim_to_wall scenario)
+      lift_rate: 0.15                 # m/s, slew of the height reference at lift-off: 2.1 s from 0.184 m to 0.5 m
+      cruise_speed: 0.4               # m/s, forward while the target plane is far
+      approach_speed: 0.05            # m/s, least speed toward D_land and toward the plane (the touchdown speed)
+      close_speed: 0.15               # m/s, most speed toward the target plane while landing
+      brake_gain: 1.0                 # 1/s, desired speed = this times the distance left
+      land_distance: 0.6              # m, D_land of c1 in SWIM: the nose (0.31 m from the centre) sweeps clear of the wall while it pitches up
+      approach_pitch_offset: 0.35     # rad, approach at theta_bar - 20 deg: the range ray meets a wall 0.7 m up at contact (h = d sin 20 deg)
+      pitch_rate: 0.7                 # rad/s, slew of the pitch reference (a wall: 1.7 s to the approach pitch)
+      press_force: 30.0               # N, along -n on the landed legs: three stance legs of allocation.min_normal_force
+      press_ramp: 1.0                 # s, the pressing force ramps up from touchdown: the legs settle instead of bouncing
+      press_pitch_tolerance: 0.05     # rad, rotation done / pressed within this of the goal pitch
+      press_settle: 0.5               # s at theta_bar after touchdown before pressed
+      touch_margin: 0.01              # m, touchdown at the contact distance plus this
+      min_ray_sine: 0.1               # the range gives h only where the ray meets the plane at 5.7 deg or more (d <= 10 h)
+      blind_time: 0.5                 # s, the normal-distance observer dead-reckons at most this long
+      stow_angle: 4.712389            # rad, 3 pi / 2: the legs point backward, streamlined, clear of a plane ahead
+      land_angle: 3.141593            # rad, pi: every leg points at the plane, mid-stance
+      height_kp: 40.0                 # N/m: with height_kd, about 1.8 rad/s at damping 0.9 on the 11.8 kg robot
+      height_kd: 40.0                 # N s/m
+      height_ki: 20.0                 # N/(m s): against the net buoyancy the model misses (realistic plant: 4.2 N, not 2.4, and a 0.3 N deadband on each vertical thruster)
+      speed_kp: 30.0                  # N s/m, forward and normal speed laws
+      speed_ki: 10.0                  # N/m, forward speed integral: the drag at cruise speed
+      attitude_kp: 12.0               # N m/rad: about 5 rad/s in pitch (0.45 kg m^2), under the thrusters' 0.05 s lag
+      attitude_kd: 4.0                # N m s/rad
+      attitude_ki: 4.0                # N m/(rad s): against the moments the model misses (centre of mass, r_B offsets)
+      force_integral_limit: 10.0      # N
+      moment_integral_limit: 2.0      # N m per axis
+      max_force: 60.0                 # N, the laws' translational force
+      max_moment: 8.0                 # N m, the attitude law's moment
+      filter_bandwidth: 8.0           # rad/s, observers of z, d and h: 0.005 m of noise gives about 0.01 m/s on the rate; 4 lagged and the height loop rang
+      takeoff_push: 10.0              # N along a non-level take-off plane's normal (none off the floor)
+      takeoff_time: 2.0               # s of that push

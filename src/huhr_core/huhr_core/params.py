@@ -195,6 +195,53 @@ class Safety:
 
 
 @dataclass(frozen=True)
+class Swim:
+    """The swim controller (huhr_core.swim, docs/swim.md), beyond the paper. A copy of the parameter
+    file that has no ``swim`` section at all (one kept beside a bag recorded before it existed) takes
+    the installed file's (OPTIONAL_SECTIONS): such a run never swam."""
+
+    cruise_height: float = spec("m", "z_land: height of base_link above the world's z = 0 held while swimming", gt=0)
+    lift_rate: float = spec("m/s", "slew of the height reference from the start height to cruise_height", gt=0)
+    cruise_speed: float = spec("m/s", "forward speed while the target plane is far", gt=0)
+    approach_speed: float = spec("m/s", "least speed toward the landing distance and toward the plane", gt=0)
+    close_speed: float = spec("m/s", "most speed toward the target plane while landing", gt=0)
+    brake_gain: float = spec("1/s", "k_b: desired speed k_b times the distance left, within those speeds", gt=0)
+    land_distance: float = spec("m", "D_land: forward range at which c1 starts the landing", gt=0)
+    approach_pitch_offset: float = spec("rad", "the landing approaches at theta_bar less this, where the range ray still meets "
+                                        "the plane; the rest of the rotation follows touchdown", gt=0, lt=1.2)
+    pitch_rate: float = spec("rad/s", "slew of the pitch reference", gt=0)
+    press_force: float = spec("N", "force along -n pressing the landed legs on the plane", ge=0)
+    press_ramp: float = spec("s", "the pressing force ramps from zero at touchdown to press_force over this long", ge=0)
+    press_pitch_tolerance: float = spec("rad", "|theta - goal| within which the body counts as at its pitch (rotation done, "
+                                        "pressed)", gt=0)
+    press_settle: float = spec("s", "time at theta_bar after touchdown before the landing counts as pressed", ge=0)
+    touch_margin: float = spec("m", "touchdown when h <= the contact distance plus this; the approach aims this far inside it",
+                               gt=0)
+    min_ray_sine: float = spec("-", "the range measures the normal distance only where the ray meets the plane at an angle whose "
+                               "sine is at least this", gt=0, lt=1)
+    blind_time: float = spec("s", "the normal distance observer dead-reckons at most this long without a reading", gt=0)
+    stow_angle: float = spec("rad", "hip angle q of every leg while cruising (3 pi / 2: pointing backward)", ge=0,
+                             lt=2 * math.pi)
+    land_angle: float = spec("rad", "hip angle q of every leg while landing (pi: pointing at the plane, mid-stance)", ge=0,
+                             lt=2 * math.pi)
+    height_kp: float = spec("N/m", "k_z of the height law", ge=0)
+    height_kd: float = spec("N s/m", "c_z of the height law", ge=0)
+    height_ki: float = spec("N/(m s)", "integral gain of the height law", ge=0)
+    speed_kp: float = spec("N s/m", "k_v of the forward and normal speed laws", ge=0)
+    speed_ki: float = spec("N/m", "integral gain of the forward speed law", ge=0)
+    attitude_kp: float = spec("N m/rad", "k_R of the attitude law", ge=0)
+    attitude_kd: float = spec("N m s/rad", "k_w of the attitude law", ge=0)
+    attitude_ki: float = spec("N m/(rad s)", "integral gain of the attitude law", ge=0)
+    force_integral_limit: float = spec("N", "the most force an integral (height, speed) gives", ge=0)
+    moment_integral_limit: float = spec("N m", "the most moment the attitude integral gives, per axis", ge=0)
+    max_force: float = spec("N", "the most translational force the laws ask (world frame, before g(t))", gt=0)
+    max_moment: float = spec("N m", "the most moment the attitude law asks (before g(t))", gt=0)
+    filter_bandwidth: float = spec("rad/s", "poles of the observers of z, the range and the normal distance", gt=0)
+    takeoff_push: float = spec("N", "push along the take-off plane's normal across the vertical (zero off a level floor)", ge=0)
+    takeoff_time: float = spec("s", "duration of that push from the first update", ge=0)
+
+
+@dataclass(frozen=True)
 class Params:
     """All robot parameters, one frozen dataclass per section of the file."""
 
@@ -211,6 +258,7 @@ class Params:
     allocation: Allocation
     switching: Switching
     safety: Safety
+    swim: Swim
     source: str = "<memory>"
 
     @property
@@ -420,8 +468,20 @@ def flatten_ros_params(doc: Any, source: str) -> dict[str, Any]:
     return flat
 
 
+OPTIONAL_SECTIONS = ("swim",)
+"""Sections a parameter file may lack entirely: they come from the installed file (default_params_file)."""
+
+
 def params_from_flat(flat: Mapping[str, Any], source: str = "<memory>") -> Params:
-    """Build Params from dotted keys, checking every key, type and range."""
+    """Build Params from dotted keys, checking every key, type and range. A section of
+    OPTIONAL_SECTIONS with none of its keys given is the installed file's."""
+    missing = [s for s in OPTIONAL_SECTIONS if not any(k.startswith(f"{s}.") for k in flat)]
+    if missing:
+        default = default_params_file()
+        installed = flatten_ros_params(read_yaml(default, ParameterError), str(default))
+        taken = {k: v for k, v in installed.items() if k.split(".", 1)[0] in missing}
+        if taken:
+            flat = {**taken, **flat}
     known = set(parameter_specs())
     for key in flat:
         if key not in known:
