@@ -72,7 +72,7 @@ def _stamp(header) -> int:
 
 def _mjcf_model() -> tuple[mujoco.MjModel, mujoco.MjData]:
     sc = load_scenario(str(GOLDEN / "scenario.yaml"))
-    model = mujoco.MjModel.from_xml_string(build_mjcf(load_params(GOLDEN / "params.yaml"), sc.pitches, sc.starts, sc.frictions))
+    model = mujoco.MjModel.from_xml_string(build_mjcf(load_params(GOLDEN / "params.yaml"), sc.terrain))
     return model, mujoco.MjData(model)
 
 

@@ -46,17 +46,19 @@ Parameters:
 
 from __future__ import annotations
 
+import math
 import sys
-from typing import NamedTuple
 
 import numpy as np
-from sensor_msgs.msg import FluidPressure, Imu, JointState
+from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
 
-from huhr_core.allocation import ThrustPlanner
-from huhr_core.attitude import attitude_from_matrix, body_attitude
-from huhr_core.mode import TRANSITION
+from huhr_core.allocation import AllocationResult, ThrustPlanner
+from huhr_core.attitude import BodyAttitude, attitude_from_matrix, body_attitude
+from huhr_core.depth import DepthModel
+from huhr_core.mode import SWIM, TRANSITION, ModeOutput
 from huhr_core.params import Params
 from huhr_core.scenario import load_scenario
+from huhr_core.swim import SwimController, phase_and_target
 from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, ThrusterCommand
 from huhr_ros import msgs, qos
 from huhr_ros.mapping import declare_driver_mapping, describe
@@ -65,15 +67,9 @@ from huhr_ros.params import declare_node_parameter
 from huhr_ros.sync import Joined
 
 INPUTS = ("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts")
-OPTIONAL = ("depth",)
-"""Taken when a driver publishes it, never waited for (huhr_core.graph: the allocator's optional inputs)."""
-
-
-class DepthSample(NamedTuple):
-    """The latest valid depth reading: its stamp (ns) and the absolute pressure (Pa)."""
-
-    stamp_ns: int
-    pressure: float
+OPTIONAL = ("depth", "wall_distance")
+"""Joined while a driver publishes them (huhr_core.graph: the allocator's optional inputs); the range only
+in a scenario that swims."""
 
 
 class AllocatorNode(ControllerNode):
@@ -89,35 +85,32 @@ class AllocatorNode(ControllerNode):
         self.planner = ThrustPlanner(self.params)
         self.pub = self.advertise(ThrusterCommand, "thrust", qos.CONTROL)
         self._msg = ThrusterCommand()  # filled and published each step (publish serialises it at once)
-        self.subscribe(Imu, "imu", self.input("imu", lambda m: msgs.imu_orientation(m, self.mapping)), qos.CONTROL)
+        swims = self.scenario.swim is not None  # the swim controller needs the gyro too
+        self.subscribe(Imu, "imu", self.input("imu", lambda m: msgs.imu_motion(m, self.mapping) if swims
+                                              else msgs.imu_orientation(m, self.mapping)), qos.CONTROL)
         self.subscribe(JointState, "joint_states", self.input("joint_states", self._joints), qos.CONTROL)
         self.subscribe(GaitMode, "gait_mode", self.input("gait_mode", self._mode), qos.CONTROL)
         self.subscribe(CpgState, "cpg_state", self.input("cpg_state", msgs.stance_and_heading_error), qos.CONTROL)
         self.subscribe(HipEfforts, "hip_efforts", self.input("hip_efforts", msgs.efforts), qos.CONTROL)
-        self.depth: DepthSample | None = None
-        """The latest valid reading of ``depth`` (None before the first, or without a depth sensor)."""
-        self.subscribe(FluidPressure, "depth", self._on_depth, qos.CONTROL)
-        self.join = self.make_join("imu", INPUTS[1:])
-        self.setup_watchdog(INPUTS)
-        self.diag.extra["depth_samples"] = 0
+        self.sub_depth = self.subscribe(FluidPressure, "depth", self.input("depth", msgs.depth_pressure), qos.CONTROL)
+        others, optional = [*INPUTS[1:], "depth"], {"depth": lambda _t: self.sub_depth.get_publisher_count() > 0}
+        self.swimmer = SwimController(self.params) if self.scenario.swim is not None else None
+        self.depth_model = DepthModel.from_params(self.params)
+        if self.swimmer is not None:
+            self.sub_range = self.subscribe(Range, "wall_distance", self.input("wall_distance", msgs.range_distance), qos.CONTROL)
+            others.append("wall_distance")
+            optional["wall_distance"] = lambda _t: self.sub_range.get_publisher_count() > 0
+        self.join = self.make_join("imu", others, optional=optional, on_time_reset=self._on_time_reset)
+        self.setup_watchdog(INPUTS, optional=list(optional))
         self._last: ThrusterCommand | None = None
         t = self.params.thrusters
         mapped = describe(self.mapping)
         self.get_logger().info(f"thrust limit {t.limit:g} N, scenario {self.scenario.name!r}; params {self.robot.file}"
                                + (f"; driver mapping: {mapped}" if mapped else ""))
 
-    def _on_depth(self, msg: FluidPressure) -> None:
-        """A depth reading: checked (msgs.depth_pressure, a stamp not from the future) and kept as the latest."""
-        t = msgs.stamp_ns(msg.header.stamp)
-        if not self._plausible("depth", t):
-            self.diag.reject("depth", f"stamp {t / 1e9:.9g} s is from the future")
-            return
-        pressure, reason = msgs.depth_pressure(msg)
-        if pressure is None:
-            self.diag.reject("depth", reason)
-            return
-        self.depth = DepthSample(t, pressure)
-        self.diag.extra["depth_samples"] += 1
+    def _on_time_reset(self) -> None:
+        if self.swimmer is not None:
+            self.swimmer.reset()
 
     def _joints(self, msg: JointState) -> tuple[object, str]:
         """(q, dq) in the paper's convention (msgs.joint_reading), with the absurd-velocity bound of the parameter file."""
@@ -125,6 +118,8 @@ class AllocatorNode(ControllerNode):
 
     def _on_params(self, params: Params) -> None:
         self.planner = ThrustPlanner(params)  # stateless: rebuilt with the new C_T and limits
+        if self.swimmer is not None:
+            self.swimmer.params, self.swimmer.s = params, params.swim  # its observers and integrals go on
 
     def _mode(self, msg: GaitMode):
         return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
@@ -139,12 +134,16 @@ class AllocatorNode(ControllerNode):
 
     def _step(self, joined: Joined) -> bool:
         v = joined.values
-        quat, (q, _dq), mode, (stance, heading_error), tau = v["imu"], v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
-        level = body_attitude(quat, 0.0)  # the pitch does not depend on the reference plane
-        ref = mode.reference_pitch(level.pitch)
-        att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
-        result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error,
-                                     mode.wall_pitch - mode.from_pitch)
+        (q, _dq), mode, (stance, heading_error), tau = v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
+        quat, gyro = v["imu"] if self.swimmer is not None else (v["imu"], None)
+        level = body_attitude(quat, 0.0, self.scenario.turn)  # the pitch does not depend on the reference plane
+        if mode.mode == SWIM and self.swimmer is not None:
+            result = self._swim(joined, level, gyro, mode)
+        else:
+            ref = mode.reference_pitch(level.pitch)
+            att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
+            result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error,
+                                         mode.wall_pitch - mode.from_pitch)
         limit = self.params.thrusters.limit
         if not (msgs.all_finite(result.thrust, result.requested, result.unallocated) and np.all(np.abs(result.thrust) <= limit)):
             self.diag.nonfinite(f"thrust {result.thrust}")
@@ -153,6 +152,21 @@ class AllocatorNode(ControllerNode):
         self.pub.publish(msg)
         self._last = msg
         return True
+
+
+    def _swim(self, joined: Joined, level: BodyAttitude, gyro: np.ndarray | None, mode: ModeOutput) -> AllocationResult:
+        """Mode SWIM: the swim controller (huhr_core.swim) on the IMU, the depth sensor's height and the
+        range of this step (a missing one is NaN: the controller's observers go on without it), on the
+        scenario's heading (the operator's desired_yaw steers the gait, not the swim)."""
+        assert self.swimmer is not None
+        v = joined.values
+        pressure, distance = v.get("depth"), v.get("wall_distance")
+        z = math.nan if pressure is None else self.depth_model.base_z(pressure, v["imu"][0])
+        phase, target = phase_and_target(mode.c1, mode.wall_pitch)
+        t = msgs.seconds(joined.stamp_ns)
+        return self.swimmer.update(t, phase, level, np.zeros(3) if gyro is None else gyro, z,
+                                   math.nan if distance is None else distance, target, self.scenario.desired_yaw_at(t),
+                                   v["joint_states"][0])
 
 
 def main(args: list[str] | None = None) -> int:

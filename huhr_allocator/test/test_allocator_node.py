@@ -142,9 +142,10 @@ def test_thrust_equals_the_core(node) -> None:
     assert diag.count("steps_dropped") == 2
 
 
-def test_depth_is_optional_kept_when_valid_and_a_bad_one_is_rejected(node) -> None:
-    """The run above had no depth publisher, and every step had its thrust: depth is not waited for.
-    With one, each valid reading is kept (depth_samples) and a bad one counted with its reason."""
+def test_depth_is_optional_and_a_bad_one_is_rejected_with_its_reason(node) -> None:
+    """The run above had no depth publisher, and every step had its thrust: depth is not waited for
+    without one. With one, a bad reading is counted with its reason (huhr_ros.msgs.depth_pressure)
+    and the node goes on."""
     from sensor_msgs.msg import FluidPressure
 
     from huhr_core.depth import DEPTH_FRAME
@@ -153,14 +154,13 @@ def test_depth_is_optional_kept_when_valid_and_a_bad_one_is_rejected(node) -> No
     pub = graph.publisher(FluidPressure, f"{ns}/depth")
     diag = DiagnosticsWatch(graph, f"{ns}/allocator")
     assert graph.spin_until(lambda: diag.count("publishers_depth") >= 1 or not proc.running(), START_TIMEOUT), proc.output()
-    assert diag.count("depth_samples") == 0 and diag.count("rejected_depth") == 0
-    good, bad = 5, [("depth_sensor", float("nan")), ("base_link", 120_000.0), ("depth_sensor", -1.0)]
-    for k, (frame, pressure) in enumerate([(DEPTH_FRAME, 120_000.0 + k) for k in range(good)] + bad):
+    assert diag.count("rejected_depth") == 0
+    bad = [("depth_sensor", float("nan")), ("base_link", 120_000.0), ("depth_sensor", -1.0)]
+    for k, (frame, pressure) in enumerate([(DEPTH_FRAME, 120_000.0)] + bad):
         msg = stamped(FluidPressure(), k * PERIOD_NS)
         msg.header.frame_id, msg.fluid_pressure, msg.variance = frame, pressure, 400.0
         pub.publish(msg)
-    assert graph.spin_until(lambda: diag.count("depth_samples") == good and diag.count("rejected_depth") == len(bad), 5.0), \
-        (diag.count("depth_samples"), diag.count("rejected_depth"), proc.output())
+    assert graph.spin_until(lambda: diag.count("rejected_depth") == len(bad), 5.0), (diag.count("rejected_depth"), proc.output())
     assert proc.running()
 
 

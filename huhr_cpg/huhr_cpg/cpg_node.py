@@ -10,7 +10,10 @@ the in-plane heading come from huhr_core.attitude.body_attitude, measured in the
 ``GaitMode`` and the scenario give (ModeOutput.reference_pitch); the heading's rate, for the
 filter of (19) (``gait.heading_gyro``), from the IMU's angular_velocity (attitude.heading_rate),
 unless its angular_velocity_covariance[0] is -1 (no gyro: the filter is a low-pass). It publishes ``cpg_state`` and
-``hip_targets`` (continuous, unwrapped angles) stamped t_k.
+``hip_targets`` (continuous, unwrapped angles) stamped t_k. In mode SWIM there is no gait: it
+publishes the swim controller's leg targets (huhr_core.swim: stowed, or pointing at the plane once
+the landing begins) and no leg in stance; the network starts afresh once the robot has landed
+(huhr_core.planner.GaitPlanner.swim).
 
 ``desired_yaw`` (std_msgs/Float64, rad, the heading in the plane: on the floor the yaw from +x,
 on a wall 0 = straight up) is accepted at any time and used from the next step on; it is wrapped
@@ -75,10 +78,11 @@ from std_msgs.msg import Float64, Int64
 from huhr_core import resume
 from huhr_core.angles import wrap_heading
 from huhr_core.attitude import attitude_from_matrix, body_attitude, heading_rate
-from huhr_core.mode import TRANSITION
+from huhr_core.mode import SWIM, TRANSITION
 from huhr_core.params import Params
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import load_scenario
+from huhr_core.swim import phase_and_target, swim_hip_targets
 from huhr_msgs.msg import CpgState, GaitMode, HipTargets, ThrusterCommand
 from huhr_ros import msgs, qos
 from huhr_ros.mapping import declare_driver_mapping, describe
@@ -205,12 +209,16 @@ class CpgNode(ControllerNode):
             return self.safe_step(joined.stamp_ns, joined)
         t = msgs.seconds(joined.stamp_ns)
         (q, omega), mode = joined.values["imu"], joined.values["gait_mode"]
-        level = body_attitude(q, 0.0)  # the pitch does not depend on the reference plane
+        level = body_attitude(q, 0.0, self.scenario.turn)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
         att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
-        rate = None if omega is None else heading_rate(att.matrix, omega, ref)  # no gyro: the low-pass alone
-        out = self.planner.update(t, att.pitch, att.heading, self.desired_yaw, mode.mode == TRANSITION, mode.leg_wall_pitch,
-                                  mode.from_pitch, rate)
+        if mode.mode == SWIM:  # no gait: the swim controller's leg targets (huhr_core.swim, .planner)
+            out = self.planner.swim(t, swim_hip_targets(self.params, phase_and_target(mode.c1, mode.wall_pitch)[0]),
+                                    mode.leg_wall_pitch)
+        else:
+            rate = None if omega is None else heading_rate(att.matrix, omega, ref)  # no gyro: the low-pass alone
+            out = self.planner.update(t, att.pitch, att.heading, self.desired_yaw, mode.mode == TRANSITION, mode.leg_wall_pitch,
+                                      mode.from_pitch, rate)
         if not msgs.all_finite(out.u, out.v, out.phase, out.position, out.velocity, out.support_angle, out.swing_angle,
                                out.wall_pitch, out.delta_theta, out.heading_error, out.desired_heading):
             self.diag.nonfinite(f"cpg_state/hip_targets at t = {t:.9g} s")

@@ -40,7 +40,7 @@ from sensor_msgs.msg import Imu, Range
 
 from huhr_core import resume
 from huhr_core.attitude import body_attitude
-from huhr_core.errors import ResumeError
+from huhr_core.errors import ParameterError, ResumeError
 from huhr_core.mode import ModeSwitcher
 from huhr_core.params import Params
 from huhr_core.scenario import load_scenario
@@ -63,7 +63,10 @@ class ModeSwitcherNode(ControllerNode):
         self.use_range = bool(declare_node_parameter(
             self, "use_range", True, "use wall_distance for c1 when it has a publisher; else the pitch-rise fallback"))
         self.mapping = declare_driver_mapping(self, joints=False)
-        self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
+        if self.scenario.swim is not None and not self.use_range:
+            raise ParameterError(f"{self.get_fully_qualified_name()} (ROS parameters)", "use_range",
+                                 f"must be true: scenario {self.scenario.name!r} swims, and its landing starts on the range (c1 in SWIM)")
+        self.switcher = ModeSwitcher(self.params, self.scenario.pitches, self.scenario.swim)
         resume_file = declare_node_parameter(self, "resume_from", "", "resume file (huhr_core.resume.write_mode) to start from",
                                              allow_empty=True)
         if resume_file:
@@ -94,7 +97,7 @@ class ModeSwitcherNode(ControllerNode):
 
     def _on_time_reset(self) -> None:
         self.get_logger().warning("sim time went back: the mode switcher starts again on the floor")
-        self.switcher = ModeSwitcher(self.params, self.scenario.pitches)
+        self.switcher = ModeSwitcher(self.params, self.scenario.pitches, self.scenario.swim)
 
     def safe_step(self, t_ns: int, joined: Joined | None) -> bool:
         """The last gait mode again, stamped t (nothing before the first)."""

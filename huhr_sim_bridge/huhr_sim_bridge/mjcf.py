@@ -14,10 +14,10 @@ base_link +y; the body is built in the q = pi pose (diameter SM pointing down, a
 backwards), so the paper's hip angle is q = qpos + pi. Legs collide with the planes only, never
 with each other or the hull (mujoco-feasibility: same-side legs would jam).
 
-Planes: each plane of the scenario is an infinite MuJoCo plane through the line where it meets
-the previous one. Pitches increase along +x, so the free space is the intersection of the
-half-spaces above the planes and infinite planes give exactly the terrain. Plane friction wins
-over the legs' (geom priority).
+Planes: each plane of the scenario is a box whose top face is the plane's finite surface, from
+the line where it begins to where the next begins (huhr_core.terrain). At a concave edge the two
+boxes overlap inside the material; at a convex edge their top faces meet at the edge and a wedge
+below it stays empty, out of reach. Plane friction wins over the legs' (geom priority).
 
 Contacts: elliptic friction cones with ``sim.impratio``, so that a loaded leg holds still under
 a tangential force inside its cone instead of creeping (pyramidal cones creep by about 2 mm/s at
@@ -32,7 +32,6 @@ it produces the real righting moment (no gravcomp).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -40,7 +39,7 @@ import numpy as np
 from huhr_core import frames
 from huhr_core.geometry import N_LEGS, arc_points, hip_positions, thruster_layout
 from huhr_core.params import Params
-from huhr_core.scenario import plane_anchors
+from huhr_core.terrain import Terrain, plane_box
 from huhr_sim_bridge.plant import Plant, added_inertia, hull_mass, true_buoyancy
 
 LEG_PLANE_GROUP = 2
@@ -76,16 +75,13 @@ def _hull_inertial(p: Params, plant: Plant) -> str | None:
 
 def build_mjcf(
     p: Params,
-    pitches: Sequence[float],
-    starts: Sequence[float],
-    frictions: Sequence[float],
+    terrain: Terrain,
     current: Sequence[float] = (0.0, 0.0, 0.0),
     plant: Plant | None = None,
 ) -> str:
-    """The MJCF text of the robot in a world of planes.
+    """The MJCF text of the robot on a terrain of finite planes (huhr_core.terrain).
 
-    pitches (rad), starts (m along world x) and frictions describe the planes in order; the
-    first is the floor (pitch 0, start 0). ``current`` is the water velocity in world frame.
+    ``current`` is the water velocity in world frame.
     ``plant``: how the simulated robot differs from ``p`` (huhr_sim_bridge.plant; default: not at all).
     """
     plant = plant or Plant()
@@ -109,7 +105,7 @@ def build_mjcf(
         f' conaffinity="0" condim="3" mass="{seg_mass:.9g}" rgba="0.2 0.2 0.2 1"/></default>'
     )
     add(
-        f'    <default class="plane"><geom type="plane" contype="0" conaffinity="{LEG_PLANE_GROUP}" condim="3"'
+        f'    <default class="plane"><geom type="box" contype="0" conaffinity="{LEG_PLANE_GROUP}" condim="3"'
         ' priority="1" rgba="0.5 0.6 0.7 1"/></default>'
     )
     add(
@@ -121,11 +117,12 @@ def build_mjcf(
     add("  <worldbody>")
     add('    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>')
     add('    <site name="world_origin" size="0.01"/>')
-    for k, ((x, z), pitch, mu) in enumerate(zip(plane_anchors(pitches, starts), pitches, frictions)):
-        normal = (-math.sin(pitch), 0.0, math.cos(pitch))
+    for k, plane in enumerate(terrain.planes):
+        centre, half = plane_box(terrain, k)
         add(
-            f'    <geom name="plane_{k}" class="plane" size="20 20 0.1" pos="{_v((x, 0.0, z))}" zaxis="{_v(normal)}"'
-            f' friction="{mu * plant.friction_scale:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
+            f'    <geom name="plane_{k}" class="plane" size="{_v(half)}" pos="{_v(centre)}"'
+            f' xyaxes="{_v(terrain.world_direction(k))} {_v(terrain.lateral)}"'
+            f' friction="{plane.mu * plant.friction_scale:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
         )
     m_added = added_inertia(p, plant)[0]
     # the water that moves with the hull has no weight in water: gravcomp lifts exactly its share of
@@ -140,9 +137,9 @@ def build_mjcf(
         add(inertial)
     add('      <site name="imu" size="0.01"/>')
     r_b = np.asarray(p.hydro.center_of_buoyancy) + np.asarray(plant.cob_offset)
-    add(f'      <site name="depth_sensor" pos="{_v(p.sensors.depth_sensor_position)}" size="0.01" rgba="1 0 1 1"/>')
     add(f'      <site name="center_of_buoyancy" pos="{_v(r_b)}" size="0.012" rgba="0 1 0 1"/>')
     add('      <site name="range_sensor" zaxis="1 0 0" size="0.01"/>')
+    add(f'      <site name="depth_sensor" pos="{_v(p.sensors.depth_sensor_position)}" size="0.01" rgba="1 0 1 1"/>')
     layout = thruster_layout(p)
     for j, (pos, d) in enumerate(zip(frames.vector_to_ros(layout.positions), frames.vector_to_ros(layout.directions))):
         add(f'      <site name="T{j + 1}" class="thruster" pos="{_v(pos)}" zaxis="{_v(d)}"/>')

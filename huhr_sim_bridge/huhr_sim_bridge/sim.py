@@ -38,15 +38,16 @@ from huhr_core.depth import DEPTH_FRAME, DepthModel
 from huhr_core.errors import HuhrError
 from huhr_core.geometry import N_LEGS, N_THRUSTERS, TRIPOD_B
 from huhr_core.params import Params
-from huhr_core.scenario import Scenario, plane_anchors
+from huhr_core.scenario import Scenario, check_for_robot
+from huhr_core.terrain import Terrain
 from huhr_sim_bridge.mjcf import build_mjcf, initial_height
 from huhr_sim_bridge.plant import Plant, true_buoyancy
 
 JOINT_NAMES = tuple(f"hip_{i + 1}" for i in range(N_LEGS))
-
 DEPTH_STREAM = 0x44455054
 """Mixed into the seed of the depth sensor's noise generator ("DEPT"), so that it is not the
 generator of the other sensors (``default_rng(seed)``) nor one of the emulation's."""
+
 
 class CommandError(HuhrError, ValueError):
     """A command that must not reach MuJoCo: wrong length or non-finite values."""
@@ -78,7 +79,6 @@ class RangeReading:
 
 
 @dataclass(frozen=True)
-@dataclass(frozen=True)
 class DepthReading:
     pressure: float
     """Absolute pressure at the sensor, Pa."""
@@ -86,6 +86,7 @@ class DepthReading:
     """Pa^2 (sensors.depth_noise squared)."""
 
 
+@dataclass(frozen=True)
 class GroundTruth:
     position: NDArray[np.float64]
     orientation_xyzw: NDArray[np.float64]
@@ -131,17 +132,18 @@ def default_hip_angles() -> tuple[float, ...]:
     return tuple(float(x) for x in q)
 
 
-def pose_on_plane(p: Params, pitches: Sequence[float], starts: Sequence[float], plane: int, along: float, yaw: float) -> InitialPose:
+def pose_on_plane(p: Params, pitches: Sequence[float], starts: Sequence[float], plane: int, along: float, yaw: float,
+                  terrain: Terrain | None = None) -> InitialPose:
     """Standing on plane ``plane``, ``along`` metres up-slope from where it begins, heading ``yaw``
-    in the plane (0 = straight up-slope, or toward +x on the floor)."""
-    x0, z0 = plane_anchors(pitches, starts)[plane]
-    pitch = pitches[plane]
-    up_slope = np.array([math.cos(pitch), 0.0, math.sin(pitch)])
-    normal = np.array([-math.sin(pitch), 0.0, math.cos(pitch)])
-    pos = np.array([x0, 0.0, z0]) + along * up_slope + initial_height(p) * normal
-    # facing up-slope = pitched nose-up by the plane's pitch (REP-103 pitch is nose-down positive);
-    # heading in the plane = rotation about the plane normal
-    rot = Rotation.from_rotvec(yaw * normal) * Rotation.from_euler("ZYX", [0.0, -pitch, 0.0])
+    in the plane (0 = straight up-slope, or along the travel axis on the floor). ``terrain``
+    replaces the planes that ``pitches`` and ``starts`` give (huhr_core.terrain.Terrain.from_lists)."""
+    terrain = terrain or Terrain.from_lists(pitches, starts, [1.0] * len(pitches))
+    pl = terrain.planes[plane]
+    up_slope, normal = terrain.world_direction(plane), terrain.world_normal(plane)
+    pos = terrain.world_point(pl.start, pl.height) + along * up_slope + initial_height(p) * normal
+    # facing up-slope = pitched nose-up by the plane's pitch (REP-103 pitch is nose-down positive)
+    # about the edges, the travel axis turned; heading in the plane = rotation about the plane normal
+    rot = Rotation.from_rotvec(yaw * normal) * Rotation.from_euler("ZYX", [terrain.turn, -pl.pitch, 0.0])
     return InitialPose(_tuple(pos), _tuple(rot.as_quat()), default_hip_angles())
 
 
@@ -160,13 +162,17 @@ class HuhrSim:
         start_yaw: float = 0.0,
         initial_pose: InitialPose | None = None,
         plant: Plant | None = None,
+        terrain: Terrain | None = None,
     ) -> None:
-        if not (len(pitches) == len(starts) == len(frictions)) or not pitches:
-            raise ValueError("pitches, starts and frictions must describe the same, non-empty list of planes")
+        if terrain is None:
+            if not (len(pitches) == len(starts) == len(frictions)) or not pitches:
+                raise ValueError("pitches, starts and frictions must describe the same, non-empty list of planes")
+            terrain = Terrain.from_lists(pitches, starts, frictions)
         self.params = params
         self.plant = plant = plant or Plant()
-        self.pitches, self.starts = tuple(pitches), tuple(starts)
-        self.xml = build_mjcf(params, pitches, starts, frictions, current, plant)
+        self.terrain = terrain
+        self.pitches, self.starts = terrain.pitches, terrain.starts
+        self.xml = build_mjcf(params, terrain, current, plant)
         self.buoyancy = true_buoyancy(params, plant)
         self._encoder_offset = np.radians(np.asarray(plant.encoder_offset_deg))
         self._gyro_bias = np.asarray(plant.gyro_bias, dtype=float)
@@ -178,15 +184,15 @@ class HuhrSim:
         self.substeps = int(round(self.control_period / m.opt.timestep))
         self._body = m.body("base_link").id
         self._range_site = m.site("range_sensor").id
+        self._depth_site = m.site(DEPTH_FRAME).id
+        self.depth_model = DepthModel.from_params(params)
         self._hip_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in JOINT_NAMES])
         self._hip_dof = np.array([m.jnt_dofadr[m.joint(n).id] for n in JOINT_NAMES])
         self._motor = np.array([m.actuator(f"{n}_motor").id for n in JOINT_NAMES])
         self._thruster = np.array([m.actuator(f"T{j + 1}_thrust").id for j in range(N_THRUSTERS)])
         self._buoyancy = m.actuator("buoyancy").id
         self._leg_body = np.array([m.body(f"leg_{i + 1}").id for i in range(N_LEGS)])
-        self._depth_site = m.site(DEPTH_FRAME).id
-        self.depth_model = DepthModel.from_params(params)
-        self._plane_geoms = {m.geom(f"plane_{k}").id for k in range(len(pitches))}
+        self._plane_geoms = {m.geom(f"plane_{k}").id for k in range(len(terrain.planes))}
         names = ("imu_orientation", "imu_gyro", "imu_accel", "wall_range")
         self._sensor = {name: (m.sensor(name).adr[0], m.sensor(name).dim[0]) for name in names}
         self.default_pose = initial_pose or InitialPose.from_euler(
@@ -206,6 +212,7 @@ class HuhrSim:
     ) -> HuhrSim:
         """The robot on the scenario's floor at its start position and yaw; seed and current
         default to the scenario's; ``plant`` to the nominal one."""
+        check_for_robot(scenario, params)  # ScenarioError: a plane too short, an overhang too steep
         x, y = scenario.start_xy
         pose = InitialPose.from_euler((x, y, initial_height(params)), scenario.start_yaw, 0.0, 0.0, default_hip_angles())
         return cls(
@@ -214,6 +221,7 @@ class HuhrSim:
             current=scenario.current if current is None else current,
             initial_pose=pose,
             plant=plant,
+            terrain=scenario.terrain,
         )
 
     # ----------------------------------------------------------------------------- state
@@ -228,6 +236,7 @@ class HuhrSim:
         d.qpos[self._hip_qpos] = np.asarray(pose.hip_angles) - math.pi
         d.ctrl[self._buoyancy] = self.buoyancy
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
+        self._depth_rng = np.random.default_rng([DEPTH_STREAM, self._seed if seed is None else seed])
         self._gyro_walk = np.zeros(3)
         mujoco.mj_forward(m, d)
         self._last_encoder = self._quantise(self._measured_hip_angles())
@@ -235,7 +244,6 @@ class HuhrSim:
 
     @property
     def time(self) -> float:
-        self._depth_rng = np.random.default_rng([DEPTH_STREAM, self._seed if seed is None else seed])
         """Sim time since reset, s."""
         return float(self.data.time)
 
@@ -348,13 +356,6 @@ class HuhrSim:
             value = math.inf
         return RangeReading(range=max(value, 0.0), min_range=0.0, max_range=s.range_max, field_of_view=0.0)
 
-    def ground_truth(self) -> GroundTruth:
-        """Evaluation only: base_link pose and velocity, noise-free."""
-        d = self.data
-        w, x, y, z = d.qpos[3:7]
-        return GroundTruth(
-            position=np.array(d.qpos[0:3]),
-            orientation_xyzw=np.array([x, y, z, w]),
     def depth(self) -> DepthReading:
         """Absolute pressure at the depth sensor's site (Pa) from its true height, with
         ``sensors.depth_noise`` drawn from the depth sensor's own generator (module docstring)."""
@@ -362,6 +363,13 @@ class HuhrSim:
         true = self.depth_model.pressure(float(self.data.site_xpos[self._depth_site, 2]))
         return DepthReading(pressure=true + float(self._depth_rng.normal(scale=noise)), variance=noise * noise)
 
+    def ground_truth(self) -> GroundTruth:
+        """Evaluation only: base_link pose and velocity, noise-free."""
+        d = self.data
+        w, x, y, z = d.qpos[3:7]
+        return GroundTruth(
+            position=np.array(d.qpos[0:3]),
+            orientation_xyzw=np.array([x, y, z, w]),
             linear_velocity=np.array(d.qvel[0:3]),
             angular_velocity=np.array(d.qvel[3:6]),  # a free joint's angular velocity is in the body frame
         )

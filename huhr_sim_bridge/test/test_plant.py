@@ -50,7 +50,7 @@ def mid_water(params, plant: Plant) -> HuhrSim:
 
 def test_the_nominal_plant_builds_exactly_the_nominal_model(params) -> None:
     s = load_scenario("paper")
-    world = (s.pitches, s.starts, s.frictions, s.current)
+    world = (s.terrain, s.current)
     assert build_mjcf(params, *world, Plant()) == build_mjcf(params, *world)
     assert load_plant("nominal").nominal and load_plant(None).nominal and load_plant("").nominal
     assert "nominal" in shipped_plants() and "realistic" in shipped_plants()

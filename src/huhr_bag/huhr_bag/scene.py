@@ -7,7 +7,7 @@ those into the standard topics, as robot_state_publisher and a localisation woul
 | topic | type | from |
 | --- | --- | --- |
 | ``/robot_description`` | std_msgs/String (transient local) | the URDF of the parameter file (huhr_description) |
-| ``/tf_static`` | tf2_msgs/TFMessage (transient local) | base_link -> imu, range_sensor, thruster_1..8 |
+| ``/tf_static`` | tf2_msgs/TFMessage (transient local) | base_link -> imu, range_sensor, depth_sensor, thruster_1..8 |
 | ``/tf`` | tf2_msgs/TFMessage | world -> base_link: ``sim/ground_truth`` (or ``odom``); base_link -> leg_i: ``joint_states`` |
 | ``<ns>/planes`` | visualization_msgs/MarkerArray (transient local) | the scenario's planes, in world |
 | ``<ns>/thrust_markers`` | visualization_msgs/MarkerArray | one arrow per thruster along its frame's z, THRUST_SCALE m per N |
@@ -34,7 +34,8 @@ from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_typestore
 
 from huhr_core.params import Params
-from huhr_core.scenario import Scenario, plane_anchors
+from huhr_core.scenario import Scenario
+from huhr_core.terrain import plane_box
 from huhr_description.model import BASE_LINK, hip_joints, sensor_frames
 from huhr_description.urdf import build_urdf
 
@@ -50,13 +51,6 @@ GROUND_TRUTH, ODOM, JOINT_STATES, THRUST = "sim/ground_truth", "odom", "joint_st
 WORLD = "world"
 THRUST_SCALE = 0.01
 """Arrow length per newton of thrust (m/N): 0.4 m at a 40 N limit."""
-PLANE_WIDTH = 4.0
-"""Width (m, along world y) of the plane markers."""
-PLANE_BEHIND = 2.0
-"""How far (m) the floor marker reaches behind the floor's start, and the last plane beyond the last anchor..."""
-PLANE_LAST = 10.0
-"""... the length (m) of the last plane's marker (a plane ends nowhere)."""
-PLANE_THICKNESS = 0.01
 
 
 def _qos(latched: bool) -> list[dict[str, Any]]:
@@ -247,28 +241,32 @@ class Scene:
         return [self._out(THRUST_MARKERS, self._arrows, stamp)]
 
     def _planes(self, stamp_ns: int) -> list[Any]:
-        """One thin CUBE per plane, from its anchor to the next one's (the floor from PLANE_BEHIND behind, the
-        last one PLANE_LAST long), its top face on the plane."""
+        """One CUBE per plane: the box the simulator builds (huhr_core.terrain.plane_box), its top face the
+        plane's finite surface."""
         sc = self.scenario
         assert sc is not None
-        anchors = [np.array([x, z]) for x, z in plane_anchors(sc.pitches, sc.starts)]
+        terrain = sc.terrain
         markers = []
-        for k, (pitch, anchor) in enumerate(zip(sc.pitches, anchors)):
-            along = np.array([math.cos(pitch), math.sin(pitch)])
-            start = anchor - PLANE_BEHIND * along if k == 0 else anchor
-            end = anchors[k + 1] if k + 1 < len(anchors) else anchor + PLANE_LAST * along
-            length = float(np.linalg.norm(end - start))
-            normal = np.array([-math.sin(pitch), math.cos(pitch)])
-            centre = 0.5 * (start + end) - 0.5 * PLANE_THICKNESS * normal
-            q = _quat_axis((0.0, 1.0, 0.0), -pitch)  # x along the plane, up the slope
-            pose = self._new("geometry_msgs/msg/Pose", position=self._point(centre[0], 0.0, centre[1]),
+        for k, pitch in enumerate(sc.pitches):
+            centre, half = plane_box(terrain, k)
+            # x along the plane up the slope, y along the edges: the travel axis turned, then pitched nose-up
+            q = _quat_product(_quat_axis((0.0, 0.0, 1.0), terrain.turn), _quat_axis((0.0, 1.0, 0.0), -pitch))
+            pose = self._new("geometry_msgs/msg/Pose", position=self._point(*centre.tolist()),
                              orientation=self._new("geometry_msgs/msg/Quaternion", x=q[0], y=q[1], z=q[2], w=q[3]))
             markers.append(self._marker(
                 stamp_ns, WORLD, "planes", k, 1, pose=pose,  # CUBE
-                scale=self._new("geometry_msgs/msg/Vector3", x=length, y=PLANE_WIDTH, z=PLANE_THICKNESS),
+                scale=self._new("geometry_msgs/msg/Vector3", x=2 * half[0], y=2 * half[1], z=2 * half[2]),
                 color=self._color(0.5, 0.6, 0.7, 0.8),
             ))
         return markers
+
+
+def _quat_product(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    """The Hamilton product a b of two (x, y, z, w) quaternions: rotate by b, then by a."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
 
 
 def _stamp_ns(header: Any) -> int:

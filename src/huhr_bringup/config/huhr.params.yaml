@@ -95,6 +95,7 @@
       pitch_threshold: 0.3            # vartheta of (21), rad, chosen: c2 while the pitch still rises fast (about 0.7 rad/s at a wall); at 0.1 (0.2) it sat at the peak of that rise (1.34-1.47 rad) and the transition took 3 or 5 s by luck (docs/decisions.md)
       pitch_rise: 0.15                # rad, c1 fallback without range sensor (Sec. IV), chosen: 1.5x the largest 2 s rise on the floor (0.10, in the initial turn); the front legs at a wall kick the pitch by 0.15-0.3
       pitch_rise_window: 2.0          # s, window of that pitch-rise detector, chosen
+      settle_time: 2.0                # s after c2 before that detector watches again, chosen: a wall's transition overshoots 0.2 rad past it and rocks back within about 1.5 s, which the detector took for the fall of the convex edge at the wall's top (docs/terrain.md)
       pitch_rise_fraction: 0.5        # -, the pitch-rise threshold is at most this fraction of the next plane's change in pitch (0.087 rad at 10 deg), chosen
       middle_legs_at: 0.4             # middle legs take the next plane at this fraction of the pitch change, chosen
       rear_legs_at: 0.75              # rear legs take it at this fraction (or at c2, if earlier), chosen

@@ -36,7 +36,7 @@ import numpy as np
 
 from huhr_core.command import dispatch
 from huhr_core.params import load_params, parameter_specs, write_params
-from huhr_core.scenario import load_scenario
+from huhr_core.scenario import check_for_robot, load_scenario
 from huhr_eval import kpis
 from huhr_eval.report import write_report
 from huhr_sim_bridge.plant import load_plant
@@ -59,8 +59,15 @@ def _cmd_params(args: argparse.Namespace) -> int:
 def _cmd_scenario(args: argparse.Namespace) -> int:
     s = load_scenario(args.scenario)
     print(f"{s.source}: OK  ({s.name}, {s.duration:g} s, psi_0 = {s.start_yaw:g}, psi_d = {s.desired_yaw:g} rad)")
+    check_for_robot(s, load_params())
     for k, plane in enumerate(s.planes):
-        print(f"  plane {k}: pitch {math.degrees(plane.pitch):5.1f} deg from x = {plane.start:5.2f} m, mu = {plane.mu:g}")
+        length = f"{plane.length:5.2f} m long" if math.isfinite(plane.length) else "open-ended"
+        print(f"  plane {k}: pitch {math.degrees(plane.pitch):6.1f} deg from (s, z) = ({plane.start:5.2f}, {plane.height:5.2f}) m, "
+              f"{length}, mu = {plane.mu:g}")
+    if s.turn:
+        print(f"  turned {math.degrees(s.turn):g} deg about world z")
+    if s.swim is not None:
+        print(f"  swims at t = {s.swim[0]:g} s to plane {s.swim[1]}")
     for f in s.faults:
         what = f"{f.target} silent for {f.duration:g} s" if f.kind == "drop" else f"SIGKILL to {f.target}"
         print(f"  fault at t = {f.at:g} s: {what}")
@@ -72,6 +79,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
     params = load_params(args.params, overlay=args.params_overlay)
     scenario = load_scenario(args.scenario)
+    check_for_robot(scenario, params)
     plant = load_plant(args.plant)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -92,6 +100,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     params = load_params(args.params, overlay=args.params_overlay)
     scenario = load_scenario(args.scenario)
+    check_for_robot(scenario, params)
     plant = load_plant(args.plant)  # checked here, so that a mistake is named before any process starts
     out = Path(args.out)
     if args.params_overlay is not None:  # the merged file is the params_file of every node, and what `huhr replay` reads

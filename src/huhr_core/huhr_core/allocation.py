@@ -186,6 +186,8 @@ class ThrustPlanner:
         self.r_b = vector_to_paper(params.hydro.center_of_buoyancy)
         self.rear_preset = np.zeros(self.allocator.n)
         self.rear_preset[[2, 3]] = params.allocation.transition_rear_thrust
+        self.front_preset = np.zeros(self.allocator.n)
+        self.front_preset[[0, 1]] = params.allocation.transition_rear_thrust
         self.yaw_integral = 0.0
         """N m: yaw_integral_gain times the time integral of the heading error on the present plane,
         within +-yaw_integral_limit; held through a transition, restarted on the next plane."""
@@ -221,6 +223,8 @@ class ThrustPlanner:
         )
         if not transition:
             return self.allocator.allocate(request, preset=None)
+        if pitch_change < 0.0:  # a convex edge: the front pair tips the nose over it (beyond the paper)
+            return self.allocator.allocate(request, preset=self.front_preset * math.sin(min(-pitch_change, 0.5 * math.pi)))
         return self.allocator.allocate(request, preset=self.rear_preset * math.sin(min(max(pitch_change, 0.0), 0.5 * math.pi)))
 
     def _integrate(self, transition: bool, plane: float, heading_error: float) -> None:

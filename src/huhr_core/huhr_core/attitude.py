@@ -14,6 +14,11 @@ normal. Planes follow one another along world +x, so a plane of pitch theta_bar 
     left      l = n x u = (0, 1, 0).
 On the floor (theta_bar = 0) this heading is the ordinary yaw from +x (toward the next wall);
 on a vertical wall, 0 means straight up.
+
+A terrain turned about world z (huhr_core.terrain, ``turn``) has its travel axis at yaw ``turn``:
+the orientation is first expressed in the terrain's frame, R_t = R_z(-turn) R, and everything
+above holds in it (the pitch, which does not depend on the turn, included). So the heading on the
+floor is measured from the axis toward the turned wall: psi_d = 0 faces it square.
 """
 
 from __future__ import annotations
@@ -105,7 +110,9 @@ def plane_normal(plane_pitch: float) -> np.ndarray:
 class BodyAttitude:
     """What the controller needs of the orientation, robust up to and on a vertical wall.
 
-    pitch: theta = asin(x_b . up), nose-up positive (the paper's theta; exact at 90 deg).
+    pitch: theta = asin(x_b . up), nose-up positive (the paper's theta; exact at 90 deg), and
+        pi - asin(x_b . up) once the body's z axis points down (pitched past 90 deg, under an
+        overhang), so that theta runs on continuously to 180 deg.
     roll: phi = asin(y_b . n), the lean of the body's lateral axis out of the reference plane
         (on the floor, REP-103 / paper roll for small pitch).
     heading: psi in the reference plane (``plane_heading``).
@@ -123,18 +130,25 @@ class BodyAttitude:
         return vector_to_paper(self.matrix.T @ plane_normal(plane_pitch))
 
 
-def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float) -> BodyAttitude:
-    """BodyAttitude of a base_link-in-ENU quaternion, relative to the plane of the given pitch."""
-    return attitude_from_matrix(rotation_matrix(q_xyzw), reference_plane_pitch)
+def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float, turn: float = 0.0) -> BodyAttitude:
+    """BodyAttitude of a base_link-in-ENU quaternion, relative to the plane of the given pitch, in
+    the frame of a terrain turned by ``turn`` about world z (module docstring)."""
+    m = rotation_matrix(q_xyzw)
+    if turn:
+        c, s = math.cos(turn), math.sin(turn)
+        m = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ m  # R_z(-turn) R
+    return attitude_from_matrix(m, reference_plane_pitch)
 
 
 def attitude_from_matrix(m: np.ndarray, reference_plane_pitch: float) -> BodyAttitude:
     """BodyAttitude of a world-from-body rotation matrix (``rotation_matrix``), relative to the
     plane of the given pitch: a node that needs the attitude in two planes (the level pitch, then
     the plane it stands on) builds the matrix once."""
-    (m00, m01, _), (m10, _, _), (m20, m21, _) = m.tolist()  # columns: body x, y, z in world
+    (m00, m01, _), (m10, _, _), (m20, m21, m22) = m.tolist()  # columns: body x, y, z in world
     c, s = math.cos(reference_plane_pitch), math.sin(reference_plane_pitch)
     pitch = math.asin(min(1.0, max(-1.0, m20)))  # x_b . up
+    if m22 < 0.0:  # z_b . up < 0: pitched past 90 degrees (under an overhang), theta = pi - asin(x_b . up)
+        pitch = math.copysign(math.pi, pitch) - pitch
     roll = math.asin(min(1.0, max(-1.0, -m01 * s + m21 * c)))  # y_b . n with n = (-sin, 0, cos) of the reference plane
     heading = math.atan2(m10, m00 * c + m20 * s)  # _heading_of(x_b)
     return BodyAttitude(pitch, roll, heading, vector_to_paper(m[2, :].copy()), m)  # m[2] = up in base_link

@@ -58,7 +58,7 @@ TOPIC_TYPES: dict[str, str] = {
 SENSORS: tuple[str, ...] = ("imu", "joint_states", "wall_distance", "depth")
 """The sensor topics of the driver contract, in the order the bridge publishes them each step
 (huhr_sim_bridge.bridge_node); the replays send them so. ``depth`` is the absolute pressure of the
-depth sensor (Pa, huhr_core.depth), an optional input of the allocator."""
+depth sensor (Pa, huhr_core.depth), an optional input of the allocator (for swimming)."""
 OPERATOR: tuple[str, ...] = ("desired_yaw",)
 """Unstamped operator topics, sent between steps."""
 SIM_TRUTH: tuple[str, ...] = ("sim/ground_truth", "sim/leg_contacts")
@@ -74,10 +74,11 @@ CONTROLLERS: tuple[NodeSpec, ...] = (
              inputs=("joint_states", "hip_targets"), outputs=("hip_efforts",)),
     NodeSpec("allocator", "huhr_allocator.allocator_node", "huhr_allocator", "allocator_node",
              inputs=("imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"), outputs=("thrust",),
-             optional=("depth",)),
+             optional=("depth", "wall_distance")),
 )
 """The four controller nodes, in the order a step flows through them. The cpg takes joint_states
-and thrust for its watchdog only; the allocator keeps the latest ``depth`` when there is one."""
+and thrust for its watchdog only; the allocator joins ``depth`` while it has a publisher, and
+``wall_distance`` too in a scenario that swims (huhr_core.swim)."""
 BRIDGE = NodeSpec("bridge", "huhr_sim_bridge.bridge_node", "huhr_sim_bridge", "bridge_node",
                   inputs=("hip_efforts", "thrust"), outputs=("/clock", *SENSORS, *SIM_TRUTH))
 """The simulator bridge, the stand-in for the robot's driver."""

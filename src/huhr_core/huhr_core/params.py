@@ -178,6 +178,8 @@ class Switching:
     pitch_rise_fraction: float = spec("-", "the pitch-rise detector's threshold is at most this fraction of the next "
                                       "plane's change in pitch", gt=0, lt=1)
     pitch_rise_window: float = spec("s", "time window of the pitch-rise detector", gt=0)
+    settle_time: float = spec("s", "after c2 the pitch-change detector starts this much later, once the body has settled on its "
+                              "plane (beyond the paper; 0: at once, what files without the key ran)", ge=0, absent=0.0)
     middle_legs_at: float = spec("-", "fraction of the pitch change at which the middle legs change plane", gt=0, lt=1)
     rear_legs_at: float = spec("-", "fraction of the pitch change at which the rear legs change plane", gt=0, le=1)
     use_range: int = spec("-", "1: c1 of (21) from the forward range d where a range sensor is present; 0: the pitch-rise "

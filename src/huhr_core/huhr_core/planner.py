@@ -76,8 +76,12 @@ class GaitPlanner:
     """Hopf network plus the gait mapping, advanced on sim time."""
 
     def __init__(self, params: Params) -> None:
-        c = params.cpg
         self.params = params
+        self._reset()
+
+    def _reset(self) -> None:
+        """The initial state: the network at rest, no filter or slew state, no stance held."""
+        c = self.params.cpg
         self.network = HopfNetwork(c.omega, c.radius, c.sigma, c.coupling)
         self.last_t: float | None = None
         self.frozen = False
@@ -86,6 +90,20 @@ class GaitPlanner:
         self.held_support: NDArray[np.float64] | None = None  # theta_si of the current (or last) stance
         self.was_stance: NDArray[np.bool_] | None = None
         self.leg_timing: NDArray[np.int64] | None = None  # gait.timing in use per leg (changes at lift-off or touchdown)
+        self.swam = False  # SWIM came since the last update: the gait starts afresh (``swim``)
+
+    def swim(self, t: float, hip_targets: ArrayLike, leg_wall_pitch: ArrayLike) -> CpgOutput:
+        """In mode SWIM (huhr_core.mode) there is no gait: the targets are the swim controller's
+        (huhr_core.swim.SwimController.hip_targets), held (velocity 0), no leg in stance. The
+        network starts afresh from its initial state at the first ``update`` after: the legs land
+        all at once, and the tripods take up their stances from there."""
+        self.swam = True
+        q = np.asarray(hip_targets, dtype=float).copy()
+        zeros = np.zeros(6)
+        return CpgOutput(t=t, u=zeros, v=zeros, phase=zeros, stance=np.zeros(6, dtype=bool), cycle=np.zeros(6, dtype=np.int64),
+                         position=q, velocity=zeros, support_angle=zeros, swing_angle=zeros,
+                         wall_pitch=np.asarray(leg_wall_pitch, dtype=float).copy(), delta_theta=zeros, heading_error=0.0,
+                         desired_heading=0.0)
 
     def update(
         self,
@@ -101,6 +119,8 @@ class GaitPlanner:
         """Targets for time t. ``pitch`` is the body's theta, ``heading`` psi in the current plane,
         ``leg_wall_pitch`` theta_bar_i, and ``from_pitch`` the plane being left in a transition;
         ``heading_rate`` d psi/dt from the gyro (attitude.heading_rate), or None without one."""
+        if self.swam:
+            self._reset()  # after SWIM: from the initial state (``swim``)
         dt = 0.0
         if self.last_t is not None and t > self.last_t and not self.frozen:
             dt = t - self.last_t

@@ -1,11 +1,17 @@
 """Scenarios: a sequence of planes for the robot to walk, transition and climb.
 
 Scenario files live in huhr_bringup (``src/huhr_bringup/scenarios/*.yaml``); this loader is here,
-ROS-free, so that the simulator, the nodes and the tools share it. A scenario file lists the planes in the order the robot meets them along
-the world x axis (ENU). The first plane is the floor (pitch 0); each later plane has a pitch in
-(0, 90] degrees, a ``distance`` along x from the previous plane's start (m), and a friction
-coefficient ``mu``. It also gives:
+ROS-free, so that the simulator, the nodes and the tools share it. A scenario file lists the
+planes in the order the robot meets them (huhr_core.terrain: a profile along the travel axis,
+world x turned by ``turn_deg``). The first plane is the floor (pitch 0); each plane has a
+``pitch_deg`` in [-90, 180], a friction coefficient ``mu`` and, optionally, a ``length`` along its
+surface (m; open-ended without). Each later plane begins where the one before ends: at its
+``length``, or, for a plane before that rises less than 90 degrees and has no length, at a
+``distance`` along the travel axis from where it begins (m). The pitch may rise (a concave edge)
+or fall (a convex edge) by up to 90 degrees at each edge. ``huhr_core.terrain`` checks the
+profile and names any impossible sequence. It also gives:
 
+    turn_deg:     the travel axis (and the edges, across it) turned about world z, in [-45, 45]
     start:        {x, y, yaw}   start position on the floor (m) and heading psi_0 (rad)
     desired_yaw:  psi_d at t = 0 (rad, heading in the plane the robot stands on)
     yaw_commands: [{t, yaw}]    operator commands of psi_d at given sim times, in time order
@@ -13,6 +19,7 @@ coefficient ``mu``. It also gives:
     seed:         sensor-noise seed
     duration:     sim seconds
     expect:       {kpi: bound}  what a successful run must achieve (huhr_eval.kpis)
+    swim:         {at, to}      take off at sim time ``at`` and swim to plane ``to`` (huhr_core.mode, .swim)
     faults:       [{drop, at, duration} | {kill, at}]  fault injection:
                   ``drop: imu`` (or joint_states, wall_distance): the sim bridge publishes none of
                   that sensor for ``duration`` sim seconds from ``at``; ``kill: allocator`` (or
@@ -23,23 +30,16 @@ coefficient ``mu``. It also gives:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
 from huhr_core.errors import ScenarioError, read_yaml
 from huhr_core.graph import CONTROLLERS, SENSORS
-from huhr_core.params import bringup_dir
+from huhr_core.params import Params, bringup_dir
+from huhr_core.terrain import Plane, Terrain, check_profile, check_robot, press_capacity
 
-
-@dataclass(frozen=True)
-class Plane:
-    """One plane: pitch theta_bar (rad), start along world x (m), friction mu."""
-
-    pitch: float
-    start: float
-    mu: float
+__all__ = ["Fault", "Plane", "Scenario", "Terrain", "check_for_robot", "load_scenario", "resolve", "scenario_dirs"]
 
 
 DROPPABLE = SENSORS
@@ -80,6 +80,10 @@ class Scenario:
     seed: int = 0
     expect: tuple[tuple[str, float], ...] = ()
     faults: tuple[Fault, ...] = ()
+    turn: float = 0.0
+    """rad: the terrain's travel axis, world x turned about z (``turn_deg``; huhr_core.terrain)."""
+    swim: tuple[float, int] | None = None
+    """(take-off time, target plane) of the swim (``swim: {at, to}``), or None."""
 
     def dropped(self, topic: str, t: float) -> bool:
         """True while a ``drop`` fault silences sensor ``topic`` at sim time t."""
@@ -98,6 +102,11 @@ class Scenario:
         return yaw
 
     @property
+    def terrain(self) -> Terrain:
+        """The planes as a profile (huhr_core.terrain)."""
+        return Terrain(self.planes, self.turn)
+
+    @property
     def pitches(self) -> tuple[float, ...]:
         return tuple(p.pitch for p in self.planes)
 
@@ -111,18 +120,21 @@ class Scenario:
 
     @property
     def anchors(self) -> list[tuple[float, float]]:
-        """(x, z) of the line where each plane begins (plane_anchors)."""
-        return plane_anchors(self.pitches, self.starts)
+        """(s, z) of the line where each plane begins (huhr_core.terrain)."""
+        return self.terrain.anchors
 
 
-def plane_anchors(pitches: Sequence[float], starts: Sequence[float]) -> list[tuple[float, float]]:
-    """(x, z) of the line where each plane begins: plane k starts on plane k-1 at x = start_k."""
-    anchors = [(0.0, 0.0)]
-    for k in range(1, len(pitches)):
-        x_prev, z_prev = anchors[-1]
-        z = z_prev + (starts[k] - x_prev) * math.tan(pitches[k - 1])
-        anchors.append((starts[k], z))
-    return anchors
+def check_for_robot(scenario: Scenario, params: Params) -> None:
+    """The robot checks of huhr_core.terrain (a plane between two edges shorter than the hip span,
+    an overhang the thrusters cannot press on) for this parameter file: ScenarioError names them.
+    The legs need one tripod's ``allocation.min_normal_force`` beyond the net weight's pull."""
+    import numpy as np
+
+    from huhr_core.geometry import thrust_matrix
+
+    press = press_capacity(np.linalg.pinv(thrust_matrix(params))[:, 1], params.thrusters.limit)  # along -Y_p, onto the plane
+    check_robot(scenario.terrain, scenario.source, params.hip_span, press, params.weight, params.buoyancy,
+                3 * params.allocation.min_normal_force)
 
 
 def scenario_dirs() -> list[Path]:
@@ -159,34 +171,11 @@ def load_scenario(name_or_file: str) -> Scenario:
     planes_doc = doc.get("planes")
     if not isinstance(planes_doc, list) or len(planes_doc) < 1:
         raise ScenarioError(source, "planes", "must be a list of at least one plane")
-    planes: list[Plane] = []
-    start = 0.0
-    for i, entry in enumerate(planes_doc):
-        key = f"planes[{i}]"
-        if not isinstance(entry, dict):
-            raise ScenarioError(source, key, "must be a mapping {pitch_deg, distance, mu}")
-        unknown = set(entry) - {"pitch_deg", "distance", "mu"}
-        if unknown:
-            raise ScenarioError(source, f"{key}.{sorted(unknown)[0]}", "is not a known key")
-        pitch_deg = _number(source, f"{key}.pitch_deg", entry.get("pitch_deg"))
-        mu = _number(source, f"{key}.mu", entry.get("mu"))
-        if mu <= 0:
-            raise ScenarioError(source, f"{key}.mu", f"must be > 0, got {mu:g}")
-        if i == 0:
-            if pitch_deg != 0.0:
-                raise ScenarioError(source, f"{key}.pitch_deg", "must be 0: the first plane is the floor")
-            if "distance" in entry:
-                raise ScenarioError(source, f"{key}.distance", "is not allowed on the floor")
-        else:
-            if not 0.0 < pitch_deg <= 90.0:
-                raise ScenarioError(source, f"{key}.pitch_deg", f"must lie in (0, 90], got {pitch_deg:g}")
-            if pitch_deg <= math.degrees(planes[-1].pitch):
-                raise ScenarioError(source, f"{key}.pitch_deg", "must be steeper than the plane before")
-            distance = _number(source, f"{key}.distance", entry.get("distance"))
-            if distance <= 0:
-                raise ScenarioError(source, f"{key}.distance", f"must be > 0 m, got {distance:g}")
-            start += distance
-        planes.append(Plane(pitch=math.radians(pitch_deg), start=start, mu=mu))
+    planes = _planes(source, planes_doc)
+    terrain = Terrain(tuple(planes), math.radians(_number(source, "turn_deg", doc.get("turn_deg", 0.0))))
+    if abs(terrain.turn) > MAX_TURN + 1e-12:
+        raise ScenarioError(source, "turn_deg", f"must lie in [-45, 45], got {math.degrees(terrain.turn):g}")
+    check_profile(terrain, source)
     unknown = set(doc) - TOP_KEYS
     if unknown:
         raise ScenarioError(source, sorted(unknown)[0], f"is not a known key (known: {', '.join(sorted(TOP_KEYS))})")
@@ -215,9 +204,12 @@ def load_scenario(name_or_file: str) -> Scenario:
     if not isinstance(expect_doc, dict):
         raise ScenarioError(source, "expect", "must be a mapping {kpi: bound}")
     faults = _faults(source, doc.get("faults", []))
+    swim = _swim(source, doc.get("swim"), len(planes), duration)
     return Scenario(
         name=str(doc.get("name", path.stem)),
         planes=tuple(planes),
+        turn=terrain.turn,
+        swim=swim,
         start_yaw=_number(source, "start.yaw", start_doc.get("yaw", 0.0)),
         desired_yaw=_number(source, "desired_yaw", doc.get("desired_yaw", 0.0)),
         duration=duration,
@@ -230,6 +222,64 @@ def load_scenario(name_or_file: str) -> Scenario:
         expect=tuple((str(k), _number(source, f"expect.{k}", v)) for k, v in expect_doc.items()),
         faults=faults,
     )
+
+
+def _planes(source: str, doc: list[Any]) -> list[Plane]:
+    """The planes of a scenario file, each beginning where the one before ends (module docstring)."""
+    planes: list[Plane] = []
+    for i, entry in enumerate(doc):
+        key = f"planes[{i}]"
+        if not isinstance(entry, dict):
+            raise ScenarioError(source, key, "must be a mapping {pitch_deg, mu, length or the next plane's distance}")
+        unknown = set(entry) - {"pitch_deg", "distance", "length", "mu"}
+        if unknown:
+            raise ScenarioError(source, f"{key}.{sorted(unknown)[0]}", "is not a known key")
+        pitch = math.radians(_number(source, f"{key}.pitch_deg", entry.get("pitch_deg")))
+        mu = _number(source, f"{key}.mu", entry.get("mu"))
+        if mu <= 0:
+            raise ScenarioError(source, f"{key}.mu", f"must be > 0, got {mu:g}")
+        length = math.inf
+        if "length" in entry:
+            length = _number(source, f"{key}.length", entry["length"])
+            if length <= 0:
+                raise ScenarioError(source, f"{key}.length", f"must be > 0 m, got {length:g}")
+        if i == 0:
+            if "distance" in entry:
+                raise ScenarioError(source, f"{key}.distance", "is not allowed on the floor")
+            planes.append(Plane(pitch, 0.0, mu, 0.0, length))
+            continue
+        prev = planes[-1]
+        if "distance" in entry:
+            if math.isfinite(prev.length):
+                raise ScenarioError(source, f"{key}.distance", f"and planes[{i - 1}].length both place this plane: give one")
+            if not -0.5 * math.pi < prev.pitch < 0.5 * math.pi:
+                raise ScenarioError(source, f"{key}.distance", f"is measured along x, which planes[{i - 1}] (a wall or an overhang) "
+                                    f"does not advance: give planes[{i - 1}].length")
+            distance = _number(source, f"{key}.distance", entry["distance"])
+            if distance <= 0:
+                raise ScenarioError(source, f"{key}.distance", f"must be > 0 m, got {distance:g}")
+            prev = Plane(prev.pitch, prev.start, prev.mu, prev.height, distance / math.cos(prev.pitch))
+            planes[-1] = prev
+        elif not math.isfinite(prev.length):
+            raise ScenarioError(source, key, f"needs a distance (along x from where planes[{i - 1}] begins) or planes[{i - 1}].length")
+        s_end, z_end = prev.end()
+        planes.append(Plane(pitch, s_end, mu, z_end, length))
+    return planes
+
+
+def _swim(source: str, doc: Any, n_planes: int, duration: float) -> tuple[float, int] | None:
+    """``swim: {at: S, to: K}``: take off at sim time S and swim to plane K (huhr_core.mode)."""
+    if doc is None:
+        return None
+    if not isinstance(doc, dict) or set(doc) != {"at", "to"}:
+        raise ScenarioError(source, "swim", "must be a mapping {at: S, to: PLANE}")
+    at = _number(source, "swim.at", doc["at"])
+    if not 0.0 <= at < duration:
+        raise ScenarioError(source, "swim.at", f"must lie in [0, duration), got {at:g}")
+    to = doc["to"]
+    if isinstance(to, bool) or not isinstance(to, int) or not 1 <= to < n_planes:
+        raise ScenarioError(source, "swim.to", f"must be the index of a plane after the floor (1..{n_planes - 1}), got {to!r}")
+    return at, to
 
 
 def _faults(source: str, doc: Any) -> tuple[Fault, ...]:
@@ -262,4 +312,6 @@ def _faults(source: str, doc: Any) -> tuple[Fault, ...]:
     return tuple(out)
 
 
-TOP_KEYS = {"name", "planes", "start", "desired_yaw", "yaw_commands", "current", "seed", "duration", "expect", "faults"}
+MAX_TURN = math.radians(45.0)
+"""rad: the largest turn of the terrain (``turn_deg``) a scenario may give."""
+TOP_KEYS = {"name", "planes", "turn_deg", "swim", "start", "desired_yaw", "yaw_commands", "current", "seed", "duration", "expect", "faults"}

@@ -152,6 +152,19 @@ def leg_weight_moment(params: Params, hip_angles: ArrayLike, up_body: ArrayLike)
     return -np.cross(r, weight).sum(axis=0)
 
 
+def phase_and_target(c1: bool, wall_pitch: float) -> tuple[SwimPhase, float]:
+    """In mode SWIM, what GaitMode says to do: LAND toward the target plane's pitch once c1 has come
+    (huhr_core.mode), else CRUISE, level (the swim is level whatever plane it left)."""
+    return (SwimPhase.LAND, float(wall_pitch)) if c1 else (SwimPhase.CRUISE, 0.0)
+
+
+def swim_hip_targets(params: Params, phase: SwimPhase) -> NDArray[np.float64]:
+    """q_i^d of a phase: ``swim.stow_angle`` cruising, ``swim.land_angle`` landing (q = pi: each leg
+    points at the plane, mid-stance); the cpg node publishes them in SWIM."""
+    s = params.swim
+    return np.full(N_LEGS, s.land_angle if phase == SwimPhase.LAND else s.stow_angle)
+
+
 class SwimController:
     """The swim controller (module docstring); deterministic from time-stamped inputs."""
 
@@ -160,8 +173,7 @@ class SwimController:
         self.s = params.swim
         self.allocator = Allocator(thrust_matrix(params), params.thrusters.limit, priority=SWIM_PRIORITY)
         self.r_b = vector_to_paper(params.hydro.center_of_buoyancy)
-        self._hips = {phase: np.full(N_LEGS, angle) for phase, angle in ((SwimPhase.CRUISE, self.s.stow_angle),
-                                                                          (SwimPhase.LAND, self.s.land_angle))}
+        self._hips = {phase: swim_hip_targets(params, phase) for phase in SwimPhase}
         self.reset()
 
     def reset(self) -> None:

@@ -20,7 +20,12 @@ one vertical wall; docs/decisions.md):
 - c2: vartheta, but at most (1 - ``switching.rear_legs_at``) Delta, so that a small change ends
   the transition no earlier than the rear legs take the new plane.
 - the pitch-rise detector: ``switching.pitch_rise``, but at most ``switching.pitch_rise_fraction``
-  Delta.
+  |Delta|.
+
+At a convex edge (Delta < 0: over the top of a wall, down a ramp) a forward range sees nothing
+(the next plane falls away below the ray), so c1 is the pitch-change detector watching for a fall:
+the front legs step past the edge and lose the plane, and the pressing thrust tips the body over
+it. c2 is (21) as at a concave edge (beyond the paper; docs/convex.md).
 """
 
 from __future__ import annotations
@@ -76,7 +81,7 @@ def c2_threshold(pitch_threshold: float, pitch_change: float, rear_legs_at: floa
 
 
 def pitch_rise_threshold(pitch_rise: float, pitch_change: float, fraction: float) -> float:
-    """The pitch-rise detector's threshold for a change in pitch Delta: min(pitch_rise, fraction |Delta|)."""
+    """The pitch-change detector's threshold for a change in pitch Delta (either sign): min(pitch_rise, fraction |Delta|)."""
     return min(pitch_rise, fraction * abs(pitch_change))
 
 
@@ -89,14 +94,19 @@ class PitchChangeDetector:
     """c1 without a range sensor: a pitch rise of more than ``rise`` rad within ``window`` s.
 
     Feed it (time, pitch) samples in time order; it answers whether the rise happened, measured
-    against the lowest pitch seen within the window.
+    against the lowest pitch seen within the window. With ``sign`` -1 it watches for a fall of the
+    pitch instead, against the highest (a convex edge: the front legs lose the plane and the body
+    tips over the edge; beyond the paper).
     """
 
-    def __init__(self, rise: float, window: float) -> None:
+    def __init__(self, rise: float, window: float, sign: int = 1) -> None:
         if not rise > 0 or not window > 0:
             raise ValueError(f"rise and window must be > 0, got {rise}, {window}")
+        if sign not in (1, -1):
+            raise ValueError(f"sign must be +1 or -1, got {sign}")
         self.rise = rise
         self.window = window
+        self.sign = sign
         self._samples: deque[tuple[float, float]] = deque()
         self.excess = -math.inf
         """rad: the last sample's rise above the window's lowest pitch, less ``rise`` (c1 when > 0)."""
@@ -105,6 +115,7 @@ class PitchChangeDetector:
         """Add a sample; return c1."""
         if not (math.isfinite(t) and math.isfinite(pitch)):
             return False
+        pitch *= self.sign
         if self._samples and t < self._samples[-1][0]:
             raise ValueError(f"samples must come in time order, got {t} after {self._samples[-1][0]}")
         self._samples.append((t, pitch))

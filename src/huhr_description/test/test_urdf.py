@@ -26,6 +26,7 @@ from urdf_parser_py.xml_reflection import core as xml_core
 
 from huhr_core.command import main_with
 from huhr_core.params import PARAMS_ENV, Params, default_params_file, load_params
+from huhr_core.terrain import Terrain
 from huhr_description.cli import add_parser
 from huhr_description.model import HIP_AXIS, axis_rotation, rotation_matrix, sensor_frames
 from huhr_description.urdf import build_urdf
@@ -77,7 +78,7 @@ def compile_urdf(text: str) -> mujoco.MjModel:
 
 
 def compile_mjcf(p: Params) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(build_mjcf(p, [0.0], [0.0], [0.6]))
+    return mujoco.MjModel.from_xml_string(build_mjcf(p, Terrain.from_lists([0.0], [0.0], [0.6])))
 
 
 class Posed:

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from huhr_core.mode import TRANSITION
+from huhr_core.terrain import Terrain
 
 if TYPE_CHECKING:
     from huhr_eval.sec4 import Series
@@ -44,26 +45,20 @@ def _shade(ax, t: np.ndarray, mode: np.ndarray) -> None:
         ax.axvspan(t[a], t[b], color="0.88", label="transition" if k == 0 else None, zorder=0)
 
 
-def plane_segments(
-    pitches: Sequence[float], starts: Sequence[float], x_min: float, reach: float
-) -> list[tuple[float, float, float, float]]:
-    """(x0, z0, x1, z1) of each plane's profile in the vertical x-z plane: the floor from x_min,
-    each slope from its anchor to the next one, the last one ``reach`` metres along its slope."""
-    from huhr_core.scenario import plane_anchors
-
-    anchors = plane_anchors(pitches, starts)
+def plane_segments(terrain: Terrain, x_min: float) -> list[tuple[float, float, float, float]]:
+    """(s0, z0, s1, z1) of each plane's finite surface in the profile (huhr_core.terrain; s is world x
+    when the terrain is not turned): the floor from x_min, an open-ended plane as the simulator builds it."""
     segs = []
-    for k, ((x, z), pitch) in enumerate(zip(anchors, pitches)):
-        x0 = min(x_min, x) if k == 0 else x
-        if k + 1 < len(anchors):
-            x1, z1 = anchors[k + 1]
-        else:
-            x1, z1 = x + reach * np.cos(pitch), z + reach * np.sin(pitch)
-        segs.append((float(x0), float(z), float(x1), float(z1)))
+    for k, plane in enumerate(terrain.planes):
+        s0, z0 = plane.start, plane.height
+        if k == 0:
+            s0 = min(x_min, s0)
+        s1, z1 = plane.end()
+        segs.append((float(s0), float(z0), float(s1), float(z1)))
     return segs
 
 
-def _fig13(trace, path: Path, plane_starts: Sequence[float], pitches: Sequence[float] | None) -> None:
+def _fig13(trace, path: Path, plane_starts: Sequence[float], terrain: Terrain | None) -> None:
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     plt = _plt()
@@ -78,9 +73,8 @@ def _fig13(trace, path: Path, plane_starts: Sequence[float], pitches: Sequence[f
         ax.plot(pos[0, i], pos[0, j], "go", ms=5, label="start")
         ax.plot(pos[-1, i], pos[-1, j], "rs", ms=5, label="end")
     ax3.plot(pos[:, 0], pos[:, 1], pos[:, 2], lw=1.2)
-    if pitches is not None and len(pitches) == len(plane_starts):
-        reach = float(np.max(np.linalg.norm(pos[:, [0, 2]] - [plane_starts[-1], 0.0], axis=1))) + 0.4
-        segs = plane_segments(pitches, plane_starts, float(pos[:, 0].min()) - 0.3, reach)
+    if terrain is not None:
+        segs = plane_segments(terrain, float(pos[:, 0].min()) - 0.3)
         y0, y1 = float(pos[:, 1].min()) - 0.4, float(pos[:, 1].max()) + 0.4
         for k, (x0, z0, x1, z1) in enumerate(segs):
             ax_v.plot([x0, x1], [z0, z1], color="k", lw=2.5, label="planes" if k == 0 else None)
@@ -89,6 +83,7 @@ def _fig13(trace, path: Path, plane_starts: Sequence[float], pitches: Sequence[f
             if k:
                 ax_h.axvline(x0, color="k", lw=2.5, label="wall base" if k == 1 else None)
         ax3.set_zlim(min(0.0, float(pos[:, 2].min())), max(float(pos[:, 2].max()), 0.5) + 0.2)
+        ax_v.set_xlim(float(pos[:, 0].min()) - 0.5, float(pos[:, 0].max()) + 0.5)
     else:
         for x in plane_starts[1:]:
             ax_v.axvline(x, color="k", lw=2)
@@ -113,10 +108,10 @@ def _fig13(trace, path: Path, plane_starts: Sequence[float], pitches: Sequence[f
     plt.close(fig)
 
 
-def write_figures(trace, out: Path, plane_starts: Sequence[float] = (), pitches: Sequence[float] | None = None) -> list[Path]:
+def write_figures(trace, out: Path, plane_starts: Sequence[float] = (), terrain: Terrain | None = None) -> list[Path]:
     """Write fig13_trajectory.png, fig14_yaw_pitch.png, fig15_hip_targets.png, fig16_thrusts.png.
 
-    With ``pitches`` (one per plane start) Fig. 13 draws the planes themselves (the floor and the
+    With the ``terrain`` Fig. 13 draws the planes themselves (the floor and the
     walls in 3-D and in the vertical plane, the wall bases in the horizontal plane); without, a
     vertical line at each wall's start."""
     plt = _plt()
@@ -124,7 +119,7 @@ def write_figures(trace, out: Path, plane_starts: Sequence[float] = (), pitches:
     out.mkdir(parents=True, exist_ok=True)
     t = np.asarray(trace.t, dtype=float)
     paths = [out / "fig13_trajectory.png"]
-    _fig13(trace, paths[-1], tuple(plane_starts), None if pitches is None else tuple(pitches))
+    _fig13(trace, paths[-1], tuple(plane_starts), terrain)
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
     heading = np.asarray(trace.heading, dtype=float)

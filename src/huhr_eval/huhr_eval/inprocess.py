@@ -8,17 +8,20 @@ performance reference of the node set.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from huhr_core.allocation import ThrustPlanner
 from huhr_core.attitude import attitude_from_matrix, body_attitude, heading_rate
-from huhr_core.mode import TRANSITION, ModeSwitcher
+from huhr_core.depth import DepthModel
+from huhr_core.mode import SWIM, TRANSITION, ModeSwitcher
 from huhr_core.params import Params
 from huhr_core.pd import pd_torque
 from huhr_core.planner import GaitPlanner
 from huhr_core.scenario import Scenario
+from huhr_core.swim import SwimController, phase_and_target
 from huhr_sim_bridge.plant import Plant
 from huhr_sim_bridge.sim import HuhrSim
 
@@ -63,9 +66,11 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
     differences from ``params`` (huhr_sim_bridge.plant; default none); the controller sees
     ``params`` only."""
     sim = HuhrSim.from_scenario(params, scenario, seed=seed, plant=plant)
-    switcher = ModeSwitcher(params, scenario.pitches)
+    switcher = ModeSwitcher(params, scenario.pitches, scenario.swim)
     planner = GaitPlanner(params)
     thrusts = ThrustPlanner(params)
+    swimmer = SwimController(params) if scenario.swim else None
+    depth = DepthModel.from_params(params)
     m = params.hip_motor
     trace = Trace()
     steps = int(round((duration if duration is not None else scenario.duration) / params.control.period))
@@ -74,18 +79,28 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         t = k * period_ns / 1e9  # exact stamps, as the bridge counts them (not the summed sim.time)
         imu, joints = sim.imu(), sim.joints()
         rng = sim.wall_distance().range if use_range else None
-        level = body_attitude(imu.orientation_xyzw, 0.0)
+        pressure = sim.depth().pressure  # every step, as the bridge publishes it (its own noise stream)
+        level = body_attitude(imu.orientation_xyzw, 0.0, scenario.turn)
         pitch_now = level.pitch
         mode = switcher.update(t, pitch_now, rng)
         transition = mode.mode == TRANSITION
         ref = mode.reference_pitch(pitch_now)
         att = attitude_from_matrix(level.matrix, ref)
         desired = scenario.desired_yaw_at(t)
-        rate = heading_rate(att.matrix, imu.angular_velocity, ref)
-        cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch, rate)
-        tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
-        alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error,
-                               mode.wall_pitch - mode.from_pitch)
+        if mode.mode == SWIM and swimmer is not None:
+            phase, target = phase_and_target(mode.c1, mode.wall_pitch)
+            z = depth.base_z(pressure, imu.orientation_xyzw)
+            out = swimmer.update(t, phase, level, imu.angular_velocity, z, math.inf if rng is None else rng, target, desired,
+                                 joints.position)
+            cpg = planner.swim(t, swimmer.hip_targets(phase), mode.leg_wall_pitch)
+            tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
+            alloc = out
+        else:
+            rate = heading_rate(att.matrix, imu.angular_velocity, ref)
+            cpg = planner.update(t, att.pitch, att.heading, desired, transition, mode.leg_wall_pitch, mode.from_pitch, rate)
+            tau = pd_torque(cpg.position, cpg.velocity, joints.position, joints.velocity, m.kp, m.kd, m.effort_limit)
+            alloc = thrusts.update(tau, joints.position, cpg.stance, att, mode.leg_wall_pitch, transition, cpg.heading_error,
+                                   mode.wall_pitch - mode.from_pitch)
         sim.apply_efforts(tau)
         sim.apply_thrust(alloc.thrust)
         gt, contacts = sim.ground_truth(), sim.leg_contacts()

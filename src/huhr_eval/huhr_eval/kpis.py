@@ -13,13 +13,19 @@ and ``huhr run``: the table with the plant and the timing, ``kpis.json``, ``timi
 | yaw_error_final_rad | mean |heading error| over the last 5 s on the floor before the first transition |
 | yaw_converge_s | first time from which the floor heading stays inside +-0.2 rad until the transition |
 | transition_start_s, transition_duration_s | c1 and c2 of the first transition (the longest, if several) |
+| concave_crossing_s, convex_crossing_s | the longest transition at a concave (pitch rising) and at a convex edge (NaN: none) |
+| final_plane | the plane whose finite surface is nearest base_link at the end (huhr_core.terrain) |
 | climb_height_m | distance climbed up the last plane, along its slope |
 | max_stance_slip_ratio | worst per-leg slip distance in stance contact over the distance the body rolled meanwhile |
 | min_normal_force_margin | worst 1 - |f_t| / (mu N) over stance contacts with N > 1 N (0: at the friction limit) |
 | max_abs_thrust_n, saturated_fraction | thrust peak, and the share of steps with any thruster saturated |
+| swim_lift_off_s, swim_to_pressed_s | from the take-off (mode SWIM) to no leg in contact, and to pressed on the target plane (CLIMB) |
+| landing_height_error_m | |z - swim.cruise_height| of base_link when the first leg touches the target plane |
+| landing_distance_error_m | base_link's height above the target plane at that touchdown less the ride height |
+| landing_all_legs_s | from that touchdown to all six legs in contact |
 | yaw_step_error_rad | after the last operator yaw command + 10 s: mean |heading error| (yaw_step) |
-| fell_off | the robot ended more than 0.5 m from every plane |
-| success | reached and climbed the last plane, did not fall off, and met every ``expect`` bound |
+| fell_off | the robot ended more than 0.5 m from every plane's surface |
+| success | reached the last plane (in the mode switcher's count and by ground truth), did not fall off, and met every ``expect`` bound |
 | sec4_* | Sec. IV of the paper figure by figure (huhr_eval.sec4): after the keys above, which they leave alone |
 """
 
@@ -34,16 +40,18 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from huhr_core.angles import wrap_to_pi
-from huhr_core.attitude import body_attitude, plane_heading, plane_normal
-from huhr_core.mode import CLIMB, TRANSITION
+from huhr_core.attitude import body_attitude
+from huhr_core.mode import CLIMB, SWIM, TRANSITION
 from huhr_core.params import Params
 from huhr_core.scenario import Scenario
-from huhr_eval import figures, sec4
+from huhr_core.terrain import CONCAVE, CONVEX
+from huhr_eval import figures, sec4, terrain_figures
 
 YAW_BAND = 0.2
 FALL_DISTANCE = 0.5
 LOWER_IS_BETTER = {"yaw_error_final_rad", "transition_duration_s", "max_stance_slip_ratio", "yaw_step_error_rad", "yaw_converge_s",
-                   *sec4.LOWER_IS_BETTER}
+                   "concave_crossing_s", "convex_crossing_s", "swim_lift_off_s", "landing_height_error_m", "swim_to_pressed_s",
+                   "landing_all_legs_s", *sec4.LOWER_IS_BETTER}
 
 
 def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -59,7 +67,7 @@ def ground_truth_heading(run: Any, scenario: Scenario) -> np.ndarray:
         pitch = body_attitude(q, 0.0).pitch
         candidates = pitches[max(int(wall) - 1, 0) : int(wall) + 1]
         ref = float(candidates[np.argmin(np.abs(candidates - pitch))])
-        out[k] = plane_heading(q, ref)
+        out[k] = body_attitude(q, ref, scenario.turn).heading
     return out
 
 
@@ -88,13 +96,18 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
         k["transition_start_s"] = k["transition_duration_s"] = math.nan
         k["transitions"] = []
 
+    terrain = scenario.terrain
+    # each transition's edge: the plane it went to is the wall_index it ran under
+    kinds = [terrain.edge_kind(int(wall[a]) - 1) if 0 < int(wall[a]) < len(scenario.planes) else 0 for a, _ in trans]
+    for name, kind in (("concave_crossing_s", CONCAVE), ("convex_crossing_s", CONVEX)):
+        mine = [d for (_, d), kd in zip(k["transitions"], kinds) if kd == kind]
+        k[name] = float(max(mine)) if mine else math.nan
     last = len(scenario.planes) - 1
     on_last = np.flatnonzero((wall == last) & (mode == CLIMB))
-    reached = last == 0 or bool(on_last.size)
+    k["final_plane"] = terrain.nearest(run.position[-1])
+    reached = last == 0 or (bool(on_last.size) and k["final_plane"] == last)
     if last > 0 and on_last.size:
-        pitch = scenario.planes[last].pitch
-        up = np.array([math.cos(pitch), 0.0, math.sin(pitch)])
-        k["climb_height_m"] = float((run.position[-1] - run.position[on_last[0]]) @ up)
+        k["climb_height_m"] = float((run.position[-1] - run.position[on_last[0]]) @ terrain.world_direction(last))
     else:
         k["climb_height_m"] = 0.0
 
@@ -120,11 +133,10 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
         after = t >= scenario.yaw_commands[-1][0] + 10.0
         k["yaw_step_error_rad"] = float(np.mean(error[after])) if after.any() else math.nan
 
-    anchors = scenario.anchors
-    distances = [
-        (run.position[-1] - np.array([x, 0.0, z])) @ plane_normal(p) for (x, z), p in zip(anchors, scenario.pitches)
-    ]
-    k["fell_off"] = bool(min(distances) > FALL_DISTANCE)
+    k["fell_off"] = bool(terrain.segment_distance(k["final_plane"], run.position[-1]) > FALL_DISTANCE)
+
+    if scenario.swim is not None:
+        k.update(swim_kpis(run, params, scenario))
 
     s4 = sec4.compute(run, params, scenario.pitches, error, k["yaw_converge_s"])
 
@@ -141,6 +153,38 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
     k.update(s4)
     k["sec4_failures"] = sec4.failures(k, params, scenario.pitches, sec4.paper_end())
     return k
+
+
+def swim_kpis(run: Any, params: Params, scenario: Scenario) -> dict[str, float]:
+    """The swim's figures (module docstring), from ground truth and the recorded mode."""
+    assert scenario.swim is not None
+    t = np.asarray(run.t, dtype=float)
+    mode = np.asarray(run.mode)
+    contacts = np.asarray(run.in_contact, dtype=bool).sum(axis=1)
+    position = np.asarray(run.position, dtype=float)
+    target = scenario.swim[1]
+    terrain = scenario.terrain
+    swim = np.flatnonzero(mode == SWIM)
+    out = {key: math.nan for key in ("swim_lift_off_s", "landing_height_error_m", "landing_distance_error_m",
+                                     "swim_to_pressed_s", "landing_all_legs_s")}
+    if not swim.size:
+        return out
+    first, last = int(swim[0]), int(swim[-1])
+    free = np.flatnonzero(contacts[first:last + 1] == 0)
+    if free.size:
+        out["swim_lift_off_s"] = float(t[first + free[0]] - t[first])
+        after = first + int(free[0])
+        touch = np.flatnonzero(contacts[after:last + 1] > 0)
+        if touch.size:
+            i = after + int(touch[0])
+            out["landing_height_error_m"] = float(abs(position[i, 2] - params.swim.cruise_height))
+            # how far from the ride height above the target plane it touched down (+: still above it)
+            out["landing_distance_error_m"] = float(terrain.height_above(target, position[i]) - params.ride_height)
+            six = np.flatnonzero(contacts[i:] == 6)
+            out["landing_all_legs_s"] = float(t[i + six[0]] - t[i]) if six.size else math.nan
+    if last + 1 < len(t):
+        out["swim_to_pressed_s"] = float(t[last + 1] - t[first])
+    return out
 
 
 TIMING_KEYS = ("wall_time_s", "real_time_factor")
@@ -176,7 +220,9 @@ def evaluate(run: Any, params: Params, scenario: Scenario, out: Path, *, plant: 
     table["real_time_factor"] = sim_s / wall_s
     table.update(extra or {})
     write_tables(out, table)
-    return Evaluation(table, figures.write_figures(run, out, scenario.starts) + sec4_figures(run, params, scenario, table, out))
+    paths = figures.write_figures(run, out, scenario.starts, terrain=scenario.terrain)
+    paths += terrain_figures.write_terrain_figures(run, out, scenario, table, params)
+    return Evaluation(table, paths + sec4_figures(run, params, scenario, table, out))
 
 
 def sec4_figures(run: Any, params: Params, scenario: Scenario, table: Mapping[str, Any], out: Path) -> list[Path]:

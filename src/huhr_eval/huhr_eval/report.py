@@ -17,6 +17,11 @@ and writes into ``RUN_DIR/report/`` (or ``--out``):
   with ``--gif`` also ``run.gif`` (40 frames, 4x real time);
 - ``fig_sec4_transition.png``, ``fig_sec4_stance.png``, ``fig_sec4_thrust_split.png``: what the
   "Sec. IV, figure by figure" table compares (huhr_eval.figures.write_sec4_figures);
+- beyond the paper, where they apply (huhr_eval.terrain_figures): ``fig_profile.png`` (the terrain's
+  profile, the path by mode, the edges and crossing times), ``fig_edges.png`` (pitch through each
+  transition, concave or convex, and where the legs slip), ``fig_turn.png`` (a turned wall: top view
+  and the heading square to it), ``fig_swim.png`` (height and range through take-off, touchdown and
+  pressing, the landing error);
 - ``report.md``: the KPI table side by side with the paper's results (Sec. IV: yaw error within
   +-0.2 rad, a 6 s transition starting at 34 s, 1.8 m climbed) and the scenario's bounds; the
   "Sec. IV, figure by figure" table (huhr_eval.sec4: figure, what, paper, ours, pass/fail); then the
@@ -44,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from huhr_core.errors import HuhrError
-from huhr_eval import sec4
+from huhr_eval import sec4, terrain_figures
 
 REQUIRED = ("t", "position", "orientation", "mode", "wall_index", "desired_yaw", "q", "q_desired", "stance",
             "in_contact", "normal_force", "tangential_force", "slip", "thrust", "saturated")
@@ -249,10 +254,11 @@ def write_report(run_dir: Path, params: Any = None, scenario: Any = None, out: P
             pass
     run.heading = kpis.ground_truth_heading(run, scenario)
     run.pitch = np.array([body_attitude(q, 0.0).pitch for q in run.orientation])
-    paths = figures.write_figures(run, out, scenario.starts, pitches=scenario.pitches)
+    paths = figures.write_figures(run, out, scenario.starts, terrain=scenario.terrain)
     paths += kpis.sec4_figures(run, params, scenario, table, out)
     paths.append(figures.write_contact_figure(run, out, params.allocation.mu))
     paths.append(figures.write_saturation_figure(run, out, params.thrusters.limit))
+    paths += terrain_figures.write_terrain_figures(run, out, scenario, table, params)
 
     steps = snapshot_steps(run)
     shots: list[Path] = []
@@ -263,7 +269,7 @@ def write_report(run_dir: Path, params: Any = None, scenario: Any = None, out: P
         if not shots:
             print(f"huhr report: warning: snapshots {shot_note}", file=sys.stderr)
 
-    md = _markdown(run_dir, npz, run, params, scenario, table, extra, steps, shots, shot_note)
+    md = _markdown(run_dir, npz, run, params, scenario, table, extra, steps, shots, shot_note, out)
     path = out / "report.md"
     path.write_text(md)
     (out / "kpis.json").write_text(json.dumps(table, indent=2) + "\n")
@@ -271,7 +277,7 @@ def write_report(run_dir: Path, params: Any = None, scenario: Any = None, out: P
 
 
 def _markdown(run_dir: Path, npz: Path, run: SimpleNamespace, params: Any, scenario: Any, table: dict[str, Any],
-              extra: dict[str, Any], steps: list[tuple[str, int]], shots: list[Path], shot_note: str) -> str:
+              extra: dict[str, Any], steps: list[tuple[str, int]], shots: list[Path], shot_note: str, out_dir: Path) -> str:
     t = np.asarray(run.t, dtype=float)
     lines = [
         f"# HUHR run report: {scenario.name}",
@@ -318,6 +324,7 @@ def _markdown(run_dir: Path, npz: Path, run: SimpleNamespace, params: Any, scena
         ("Beyond the paper: saturation", "fig_saturation.png",
          f"|T_j| against the thrust limit ({params.thrusters.limit:g} N), and the steps where each thruster saturates."),
     ]
+    figs += [(title, name, caption) for name, (title, caption) in terrain_figures.CAPTIONS.items() if (out_dir / name).exists()]
     for title, name, caption in figs:
         lines += [f"## {title}", "", f"![{title}]({name})", "", caption, ""]
     lines += ["## Snapshots (MuJoCo)", ""]

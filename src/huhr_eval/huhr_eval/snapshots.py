@@ -52,7 +52,7 @@ def _camera(mujoco, position: np.ndarray, steep: bool):
 def _model(mujoco, params, scenario):
     from huhr_sim_bridge.mjcf import build_mjcf
 
-    xml = build_mjcf(params, scenario.pitches, scenario.starts, scenario.frictions)
+    xml = build_mjcf(params, scenario.terrain)
     model = mujoco.MjModel.from_xml_string(xml.replace("<worldbody>", LOOKS + "  <worldbody>", 1))
     grid = model.material("huhr_grid").id
     for k in range(len(scenario.pitches)):

@@ -19,7 +19,7 @@ from builtin_interfaces.msg import Time
 
 from huhr_core.depth import DEPTH_FRAME
 from huhr_core.frames import wrench_to_ros
-from huhr_core.mode import CLIMB, PITCH_MATCH, TRANSITION, ModeOutput
+from huhr_core.mode import CLIMB, PITCH_MATCH, SWIM, TRANSITION, ModeOutput
 from huhr_ros.mapping import DEFAULT_MAPPING, DriverMapping, base_imu, paper_joints
 
 NS_PER_S = 1_000_000_000
@@ -200,10 +200,11 @@ def depth_pressure(msg: Any, frame_id: str = DEPTH_FRAME) -> tuple[float | None,
 def mode_output(msg: Any, t: float, pitches: Sequence[float]) -> tuple[ModeOutput | None, str]:
     """The ModeOutput a huhr_msgs/GaitMode carries, with the plane being left (``from_pitch``)
     taken from the scenario's plane pitches: plane wall_index - 1 in a transition, else the
-    current one. Rejected if it does not fit the scenario."""
+    current one (in SWIM the target plane's, as huhr_core.mode gives it). Rejected if it does not
+    fit the scenario."""
     mode, k = int(msg.mode), int(msg.wall_index)
-    if mode not in (CLIMB, TRANSITION):
-        return None, f"gait_mode.mode = {mode} is neither CLIMB (0) nor TRANSITION (1)"
+    if mode not in (CLIMB, TRANSITION, SWIM):
+        return None, f"gait_mode.mode = {mode} is none of CLIMB (0), TRANSITION (1), SWIM (2)"
     if not (k < len(pitches) and (mode == CLIMB or k >= 1)):
         return None, f"gait_mode.wall_index = {k} does not fit the scenario's {len(pitches)} planes in mode {mode}"
     legs, reason = _finite(msg.leg_wall_pitch, N_LEGS, "gait_mode.leg_wall_pitch")
