@@ -37,6 +37,7 @@ SUBSCRIBERS = {  # input topic -> nodes that subscribe to it (README, "Nodes and
     "hip_targets": ("hip_pd",),
     "cpg_state": ("allocator",),
     "hip_efforts": ("allocator",),
+    "depth": ("allocator",),
 }
 JOINTS = [f"hip_{i}" for i in range(1, 7)]
 FUZZ_FRAME = "fuzzer"
@@ -108,6 +109,23 @@ def _range(rng: random.Random, stamps: Stamps, variant: int | None):
     elif variant in (1, 2):
         m.range = -rng.uniform(0.01, 10.0)  # below zero
     return stamps.next(m, future=variant == 4)
+
+
+def _depth(rng: random.Random, stamps: Stamps, variant: int | None):
+    from sensor_msgs.msg import FluidPressure
+
+    from huhr_core.depth import DEPTH_FRAME
+
+    m = stamps.next(FluidPressure(), future=variant == 4)
+    m.header.frame_id = "base_link" if variant == 2 else DEPTH_FRAME  # the frame the sensor offset is for, or not
+    m.fluid_pressure, m.variance = rng.uniform(1.0e5, 1.4e5), 400.0
+    if variant == 0:
+        m.fluid_pressure = math.nan
+    elif variant == 1:
+        m.fluid_pressure = -rng.uniform(1.0, 1.0e5)  # an absolute pressure below zero
+    elif variant == 3:
+        m.variance = math.inf
+    return m
 
 
 def _mode(rng: random.Random, stamps: Stamps, variant: int | None):
@@ -182,14 +200,14 @@ def _efforts(rng: random.Random, stamps: Stamps, variant: int | None):
 
 
 MAKERS = {"imu": _imu, "joint_states": _joints, "wall_distance": _range, "gait_mode": _mode, "desired_yaw": _yaw,
-          "hip_targets": _targets, "cpg_state": _cpg, "hip_efforts": _efforts}
+          "hip_targets": _targets, "cpg_state": _cpg, "hip_efforts": _efforts, "depth": _depth}
 
 
 @pytest.fixture(scope="module")
 def fuzzed(tmp_path_factory):
     from builtin_interfaces.msg import Time
     from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import Imu, JointState, Range
+    from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
     from std_msgs.msg import Float64
 
     from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, HipTargets, ThrusterCommand
@@ -199,7 +217,7 @@ def fuzzed(tmp_path_factory):
     assert BATCH < qos.WRITER_DEPTH, "a batch must fit in the publishers' history"
 
     types = {"imu": Imu, "joint_states": JointState, "wall_distance": Range, "gait_mode": GaitMode, "desired_yaw": Float64,
-             "hip_targets": HipTargets, "cpg_state": CpgState, "hip_efforts": HipEfforts}
+             "hip_targets": HipTargets, "cpg_state": CpgState, "hip_efforts": HipEfforts, "depth": FluidPressure}
     ns = f"/fuzz_{os.getpid()}"
     logs = Path(tmp_path_factory.mktemp("fuzz_logs"))
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")

@@ -235,7 +235,7 @@ def test_regenerate_reports_what_changed_between_two_recordings() -> None:
     from huhr_eval.golden import changes
 
     _, same = changes(GOLDEN / "floor" / "bag", GOLDEN / "floor" / "bag")
-    assert same.startswith("unchanged: every field of 8 topics is equal")
+    assert same.startswith("unchanged: every field of 9 topics is equal")  # the controllers' 5 outputs, 4 sensors
     diffs, text = changes(GOLDEN / "transition" / "bag", GOLDEN / "climb" / "bag")
     head = text.splitlines()[0]
     assert "fields changed, first at t = 0.00 s" in head and "imu: 401 -> 601 messages" in head

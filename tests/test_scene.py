@@ -14,6 +14,7 @@ The recorder's live scene is checked on a real run in tests/test_huhr_run.py.
 from __future__ import annotations
 
 import math
+import shutil
 from pathlib import Path
 
 import mujoco
@@ -25,6 +26,7 @@ from rosbags.highlevel import AnyReader
 
 from huhr_bag import scene
 from huhr_bag.cli import add_parser
+from huhr_bag.doctor import diagnose, recover
 from huhr_bag.scene_cmd import add_scene
 from huhr_core.command import main_with
 from huhr_core.params import load_params
@@ -39,9 +41,15 @@ SCENE = {"/tf", "/tf_static", "/robot_description", "/huhr/planes", "/huhr/thrus
 
 @pytest.fixture(scope="module")
 def scene_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("scene") / "floor_scene"
-    result, used = add_scene(GOLDEN / "bag", out)
-    assert any(str(GOLDEN / "params.yaml") in line for line in used), used  # huhr run's files beside the bag
+    """The golden floor bag without the scene its recorder wrote, given one again by huhr bag add-tf."""
+    tmp = tmp_path_factory.mktemp("scene")
+    plain = recover(GOLDEN / "bag", tmp / "floor_plain", exclude=SCENE).out
+    assert not SCENE & set(diagnose(plain).topic_types())
+    for name in ("params.yaml", "scenario.yaml"):  # huhr run's files beside the bag
+        shutil.copy(GOLDEN / name, tmp / name)
+    out = tmp / "floor_scene"
+    result, used = add_scene(plain, out)
+    assert any(str(tmp / "params.yaml") in line for line in used), used
     return result.out
 
 

@@ -354,7 +354,9 @@ class HuhrSim:
         value = raw + self._rng.normal(scale=s.range_noise) if raw >= 0 else math.inf
         if value > s.range_max:
             value = math.inf
-        return RangeReading(range=max(value, 0.0), min_range=0.0, max_range=s.range_max, field_of_view=0.0)
+        # sensor_msgs/Range carries float32: the reading is what a driver can send, so the in-process
+        # loop and the nodes behind the bridge see the same number
+        return RangeReading(range=float(np.float32(max(value, 0.0))), min_range=0.0, max_range=s.range_max, field_of_view=0.0)
 
     def depth(self) -> DepthReading:
         """Absolute pressure at the depth sensor's site (Pa) from its true height, with

@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import datetime
 from collections import Counter
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -147,9 +148,10 @@ class Derive(Protocol):
 
 
 def recover(path: Path, out: Path | None = None, compression: str = "zstd", derive: Derive | None = None,
-            library: str = "huhr bag recover") -> RecoverResult:
+            library: str = "huhr bag recover", exclude: Collection[str] = ()) -> RecoverResult:
     """Rewrite every intact message of the bag at ``path`` into a new bag (module docstring); with
-    ``derive``, add what it derives, each at the log time of the message it comes from."""
+    ``derive``, add what it derives, each at the log time of the message it comes from; the topics
+    in ``exclude`` are left out (counted as skipped)."""
     path = Path(path)
     if compression not in COMPRESSIONS:
         raise BagError(f"--compression must be one of {', '.join(COMPRESSIONS)}, got {compression!r}")
@@ -169,6 +171,8 @@ def recover(path: Path, out: Path | None = None, compression: str = "zstd", deri
         result.derived.add(name)
 
     def topic_for(schema: Any, channel: Any):
+        if channel.topic in exclude:
+            return None
         if channel.topic in writer.topics:
             return writer.topics[channel.topic]
         if schema is None or schema.encoding != "ros2msg" or channel.message_encoding != "cdr":

@@ -76,7 +76,14 @@ class SwimOutput:
     z: float
     z_rate: float
     normal_distance: float
+    unallocated: NDArray[np.float64]
+    """The part of ``wrench`` the thrusters could not give (as huhr_core.allocation.AllocationResult)."""
     held: bool = False
+
+    @property
+    def requested(self) -> NDArray[np.float64]:
+        """The wrench asked of the thrusters (AllocationResult's name for it: a ThrusterCommand carries both)."""
+        return self.wrench
 
 
 class Observer:
@@ -389,16 +396,16 @@ class SwimController:
         pressed = aligned and t - self.t_aligned >= s.press_settle
         zr = self.z_obs.v if self.z_obs.ready else math.nan
         return SwimOutput(alloc.requested.copy(), alloc.thrust, alloc.saturated, hips.copy(), self.touched, pressed,
-                          self.z_obs.x, zr, h)
+                          self.z_obs.x, zr, h, alloc.unallocated.copy())
 
     def _hold(self, phase: SwimPhase) -> SwimOutput:
         if self.last is not None:
             o = self.last
             return SwimOutput(o.wrench, o.thrust, o.saturated, o.hip_targets, o.touched, o.pressed, o.z, o.z_rate,
-                              o.normal_distance, held=True)
+                              o.normal_distance, o.unallocated, held=True)
         n = self.allocator.n
         return SwimOutput(np.zeros(6), np.zeros(n), np.zeros(n, dtype=bool), self._hips[phase].copy(), False, False,
-                          math.nan, math.nan, math.nan, held=True)
+                          math.nan, math.nan, math.nan, np.zeros(6), held=True)
 
 
 def _clip(x: float, limit: float) -> float:
