@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any, cast
 
@@ -101,26 +102,26 @@ class Scenario:
                 yaw = value
         return yaw
 
-    @property
+    @cached_property
     def terrain(self) -> Terrain:
-        """The planes as a profile (huhr_core.terrain)."""
+        """The planes as a profile (huhr_core.terrain): their pitches, starts, frictions, anchors."""
         return Terrain(self.planes, self.turn)
 
     @property
     def pitches(self) -> tuple[float, ...]:
-        return tuple(p.pitch for p in self.planes)
+        return self.terrain.pitches
 
     @property
     def starts(self) -> tuple[float, ...]:
-        return tuple(p.start for p in self.planes)
+        return self.terrain.starts
 
     @property
     def frictions(self) -> tuple[float, ...]:
-        return tuple(p.mu for p in self.planes)
+        return self.terrain.frictions
 
     @property
     def anchors(self) -> list[tuple[float, float]]:
-        """(s, z) of the line where each plane begins (huhr_core.terrain)."""
+        """(s, z) of the line where each plane begins."""
         return self.terrain.anchors
 
 

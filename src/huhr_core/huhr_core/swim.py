@@ -120,7 +120,8 @@ def _rodrigues(axis: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
     """Rotation matrix of ``angle`` about the unit vector ``axis``."""
     x, y, z = axis.tolist()
     k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+    rot: NDArray[np.float64] = np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
+    return rot
 
 
 def desired_rotation(pitch: float, heading: float) -> NDArray[np.float64]:
@@ -128,7 +129,8 @@ def desired_rotation(pitch: float, heading: float) -> NDArray[np.float64]:
     in the plane of that pitch, roll 0: the orientation ``sim.pose_on_plane`` gives on such a plane."""
     c, s = math.cos(pitch), math.sin(pitch)
     nose_up = np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])  # REP-103 pitch -theta about world y
-    return _rodrigues(plane_normal(pitch), heading) @ nose_up
+    rot: NDArray[np.float64] = _rodrigues(plane_normal(pitch), heading) @ nose_up
+    return rot
 
 
 def attitude_error(r: NDArray[np.float64], r_d: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -156,7 +158,8 @@ def leg_weight_moment(params: Params, hip_angles: ArrayLike, up_body: ArrayLike)
     centroid_ros = np.column_stack([cx * np.cos(a) + cz * np.sin(a), np.zeros(N_LEGS), -cx * np.sin(a) + cz * np.cos(a)])
     r = hip_positions(params) + vector_to_paper(centroid_ros)
     weight = params.legs.mass * params.hydro.gravity * np.asarray(up_body, dtype=float)
-    return -np.cross(r, weight).sum(axis=0)
+    moment: NDArray[np.float64] = -np.cross(r, weight).sum(axis=0)
+    return moment
 
 
 def phase_and_target(c1: bool, wall_pitch: float) -> tuple[SwimPhase, float]:
@@ -246,7 +249,7 @@ class SwimController:
             return self._hold(phase)
         s, p = self.s, self.params
         first = self.t is None
-        dt = 0.0 if first else t - self.t
+        dt = 0.0 if self.t is None else t - self.t
         self.t = t
         theta = attitude.pitch
         if first:

@@ -136,7 +136,8 @@ class Terrain:
 
     def world_point(self, s: float, z: float, lateral: float = 0.0) -> NDArray[np.float64]:
         """The world point at (s, z) of the profile, ``lateral`` metres along the edges."""
-        return s * self.axis + lateral * self.lateral + np.array([0.0, 0.0, z])
+        point: NDArray[np.float64] = s * self.axis + lateral * self.lateral + np.array([0.0, 0.0, z])
+        return point
 
     def profile_point(self, point: ArrayLike) -> tuple[float, float, float]:
         """(s, z, lateral) of a world point."""
@@ -146,12 +147,14 @@ class Terrain:
     def world_normal(self, k: int) -> NDArray[np.float64]:
         """Plane k's outward unit normal in world."""
         ns, nz = self.planes[k].normal
-        return ns * self.axis + np.array([0.0, 0.0, nz])
+        normal: NDArray[np.float64] = ns * self.axis + np.array([0.0, 0.0, nz])
+        return normal
 
     def world_direction(self, k: int) -> NDArray[np.float64]:
         """Plane k's unit up-slope direction in world."""
         ds, dz = self.planes[k].direction
-        return ds * self.axis + np.array([0.0, 0.0, dz])
+        direction: NDArray[np.float64] = ds * self.axis + np.array([0.0, 0.0, dz])
+        return direction
 
     def height_above(self, k: int, point: ArrayLike) -> float:
         """Signed distance of a world point above plane k's surface (its infinite extension)."""

@@ -47,7 +47,8 @@ def test_the_legacy_distance_places_planes_as_before() -> None:
     assert s.planes[1].length == pytest.approx(1.5 * math.sqrt(2.0))
     assert math.isinf(s.planes[2].length)
     lists = Terrain.from_lists(s.pitches, s.starts, s.frictions)
-    assert np.array(lists.anchors) == pytest.approx(np.array(s.anchors)) and [p.length for p in lists.planes][:2] == pytest.approx([2.0, 1.5 * 2 ** 0.5])
+    assert np.array(lists.anchors) == pytest.approx(np.array(s.anchors))
+    assert [p.length for p in lists.planes][:2] == pytest.approx([2.0, 1.5 * 2 ** 0.5])
 
 
 def test_a_turned_terrain_rotates_the_profile_about_world_z() -> None:
