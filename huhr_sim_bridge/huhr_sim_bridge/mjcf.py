@@ -14,10 +14,16 @@ base_link +y; the body is built in the q = pi pose (diameter SM pointing down, a
 backwards), so the paper's hip angle is q = qpos + pi. Legs collide with the planes only, never
 with each other or the hull (mujoco-feasibility: same-side legs would jam).
 
-Planes: each plane of the scenario is a box whose top face is the plane's finite surface, from
-the line where it begins to where the next begins (huhr_core.terrain). At a concave edge the two
-boxes overlap inside the material; at a convex edge their top faces meet at the edge and a wedge
-below it stays empty, out of reach. Plane friction wins over the legs' (geom priority).
+Planes: where every edge is concave (the pitch rises from plane to plane, the paper's case) and the
+last plane is open-ended, the free space is the intersection of the half-spaces above the planes,
+so each plane is an infinite MuJoCo plane through the line where it begins: MuJoCo's analytic
+plane contact. Otherwise (a convex edge, a plane that ends) each plane is a box whose top face is
+its finite surface, from the line where it begins to where the next begins (huhr_core.terrain
+.plane_box): at a concave edge two boxes overlap inside the material, at a convex edge their top
+faces meet at the edge and a wedge below it stays empty, out of reach. Box-capsule contact slips a
+little more than plane-capsule contact (the realistic plant's worst stance slip on `paper`, seeds
+0-7: 0.053 on boxes, 0.048 on planes), hence planes wherever they are exact. Plane friction wins
+over the legs' (geom priority).
 
 Contacts: elliptic friction cones with ``sim.impratio``, so that a loaded leg holds still under
 a tangential force inside its cone instead of creeping (pyramidal cones creep by about 2 mm/s at
@@ -32,6 +38,7 @@ it produces the real righting moment (no gravcomp).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -105,7 +112,7 @@ def build_mjcf(
         f' conaffinity="0" condim="3" mass="{seg_mass:.9g}" rgba="0.2 0.2 0.2 1"/></default>'
     )
     add(
-        f'    <default class="plane"><geom type="box" contype="0" conaffinity="{LEG_PLANE_GROUP}" condim="3"'
+        f'    <default class="plane"><geom contype="0" conaffinity="{LEG_PLANE_GROUP}" condim="3"'
         ' priority="1" rgba="0.5 0.6 0.7 1"/></default>'
     )
     add(
@@ -117,13 +124,17 @@ def build_mjcf(
     add("  <worldbody>")
     add('    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>')
     add('    <site name="world_origin" size="0.01"/>')
+    exact = all(terrain.change(k) > 0.0 for k in range(len(terrain.planes) - 1)) and not math.isfinite(terrain.planes[-1].length)
     for k, plane in enumerate(terrain.planes):
-        centre, half = plane_box(terrain, k)
-        add(
-            f'    <geom name="plane_{k}" class="plane" size="{_v(half)}" pos="{_v(centre)}"'
-            f' xyaxes="{_v(terrain.world_direction(k))} {_v(terrain.lateral)}"'
-            f' friction="{plane.mu * plant.friction_scale:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
-        )
+        friction = f' friction="{plane.mu * plant.friction_scale:.9g} {sim.friction_torsion:.9g} {sim.friction_rolling:.9g}"/>'
+        if exact:  # every edge concave: the half-spaces above the infinite planes are the free space
+            start = terrain.world_point(plane.start, plane.height)
+            add(f'    <geom name="plane_{k}" class="plane" type="plane" size="20 20 0.1" pos="{_v(start)}"'
+                f' zaxis="{_v(terrain.world_normal(k))}"' + friction)
+        else:
+            centre, half = plane_box(terrain, k)
+            add(f'    <geom name="plane_{k}" class="plane" type="box" size="{_v(half)}" pos="{_v(centre)}"'
+                f' xyaxes="{_v(terrain.world_direction(k))} {_v(terrain.lateral)}"' + friction)
     m_added = added_inertia(p, plant)[0]
     # the water that moves with the hull has no weight in water: gravcomp lifts exactly its share of
     # base_link's mass, at base_link's centre of mass (where MuJoCo applies gravity too)

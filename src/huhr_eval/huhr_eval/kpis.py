@@ -20,7 +20,7 @@ and ``huhr run``: the table with the plant and the timing, ``kpis.json``, ``timi
 | min_normal_force_margin | worst 1 - |f_t| / (mu N) over stance contacts with N > 1 N (0: at the friction limit) |
 | max_abs_thrust_n, saturated_fraction | thrust peak, and the share of steps with any thruster saturated |
 | swim_lift_off_s, swim_to_pressed_s | from the take-off (mode SWIM) to no leg in contact, and to pressed on the target plane (CLIMB) |
-| landing_height_error_m | |z - swim.cruise_height| of base_link when the first leg touches the target plane |
+| landing_height_error_m | |z - swim.cruise_height| of base_link when the first leg touches the target plane (terrain_figures.swim_steps) |
 | landing_distance_error_m | base_link's height above the target plane at that touchdown less the ride height |
 | landing_all_legs_s | from that touchdown to all six legs in contact |
 | yaw_step_error_rad | after the last operator yaw command + 10 s: mean |heading error| (yaw_step) |
@@ -41,7 +41,7 @@ import numpy as np
 
 from huhr_core.angles import wrap_to_pi
 from huhr_core.attitude import body_attitude
-from huhr_core.mode import CLIMB, SWIM, TRANSITION
+from huhr_core.mode import CLIMB, TRANSITION
 from huhr_core.params import Params
 from huhr_core.scenario import Scenario
 from huhr_core.terrain import CONCAVE, CONVEX
@@ -138,7 +138,7 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
     if scenario.swim is not None:
         k.update(swim_kpis(run, params, scenario))
 
-    s4 = sec4.compute(run, params, scenario.pitches, error, k["yaw_converge_s"])
+    s4 = sec4.compute(run, params, scenario.pitches, error, k["yaw_converge_s"], turn=scenario.turn)
 
     failures = [] if reached else ["did not reach the last plane"]
     if k["fell_off"]:
@@ -156,34 +156,28 @@ def compute(run: Any, params: Params, scenario: Scenario) -> dict[str, Any]:
 
 
 def swim_kpis(run: Any, params: Params, scenario: Scenario) -> dict[str, float]:
-    """The swim's figures (module docstring), from ground truth and the recorded mode."""
+    """The swim's figures (module docstring), from ground truth and the recorded mode, between the
+    steps of huhr_eval.terrain_figures.swim_steps."""
     assert scenario.swim is not None
     t = np.asarray(run.t, dtype=float)
-    mode = np.asarray(run.mode)
     contacts = np.asarray(run.in_contact, dtype=bool).sum(axis=1)
     position = np.asarray(run.position, dtype=float)
-    target = scenario.swim[1]
-    terrain = scenario.terrain
-    swim = np.flatnonzero(mode == SWIM)
-    out = {key: math.nan for key in ("swim_lift_off_s", "landing_height_error_m", "landing_distance_error_m",
-                                     "swim_to_pressed_s", "landing_all_legs_s")}
-    if not swim.size:
+    steps = terrain_figures.swim_steps(run, scenario, params)
+    take_off, lift_off, touch, pressed = (steps[k] for k in ("take_off", "lift_off", "touchdown", "pressed"))
+    out = dict.fromkeys(("swim_lift_off_s", "landing_height_error_m", "landing_distance_error_m", "swim_to_pressed_s",
+                         "landing_all_legs_s"), math.nan)
+    if take_off is None:
         return out
-    first, last = int(swim[0]), int(swim[-1])
-    free = np.flatnonzero(contacts[first:last + 1] == 0)
-    if free.size:
-        out["swim_lift_off_s"] = float(t[first + free[0]] - t[first])
-        after = first + int(free[0])
-        touch = np.flatnonzero(contacts[after:last + 1] > 0)
-        if touch.size:
-            i = after + int(touch[0])
-            out["landing_height_error_m"] = float(abs(position[i, 2] - params.swim.cruise_height))
-            # how far from the ride height above the target plane it touched down (+: still above it)
-            out["landing_distance_error_m"] = float(terrain.height_above(target, position[i]) - params.ride_height)
-            six = np.flatnonzero(contacts[i:] == 6)
-            out["landing_all_legs_s"] = float(t[i + six[0]] - t[i]) if six.size else math.nan
-    if last + 1 < len(t):
-        out["swim_to_pressed_s"] = float(t[last + 1] - t[first])
+    if lift_off is not None:
+        out["swim_lift_off_s"] = float(t[lift_off] - t[take_off])
+    if touch is not None:
+        out["landing_height_error_m"] = float(abs(position[touch, 2] - params.swim.cruise_height))
+        # how far from the ride height above the target plane it touched down (+: still above it)
+        out["landing_distance_error_m"] = float(scenario.terrain.height_above(scenario.swim[1], position[touch]) - params.ride_height)
+        six = np.flatnonzero(contacts[touch:] == 6)
+        out["landing_all_legs_s"] = float(t[touch + six[0]] - t[touch]) if six.size else math.nan
+    if pressed is not None:
+        out["swim_to_pressed_s"] = float(t[pressed] - t[take_off])
     return out
 
 
@@ -228,5 +222,5 @@ def evaluate(run: Any, params: Params, scenario: Scenario, out: Path, *, plant: 
 def sec4_figures(run: Any, params: Params, scenario: Scenario, table: Mapping[str, Any], out: Path) -> list[Path]:
     """The figures of Sec. IV beside the paper's (huhr_eval.figures.write_sec4_figures) of a run
     whose KPI table (``compute``) is ``table``."""
-    s = sec4.series(run, params, scenario.pitches, float(table["yaw_converge_s"]))
+    s = sec4.series(run, params, scenario.pitches, float(table["yaw_converge_s"]), scenario.turn)
     return figures.write_sec4_figures(run, out, s, sec4.PAPER_TRANSITION_S, sec4.PAPER_YAW_BAND_RAD, params.gait.theta_s0)

@@ -213,11 +213,15 @@ def _first(mask: np.ndarray, start: int = 0) -> int | None:
     return int(hit[0]) + start if hit.size else None
 
 
-def series(run: Any, params: Params, pitches: Sequence[float], yaw_converge_s: float) -> Series:
-    """The per-step quantities and phases of a run (module docstring) on planes of ``pitches``."""
+def series(run: Any, params: Params, pitches: Sequence[float], yaw_converge_s: float, turn: float = 0.0) -> Series:
+    """The per-step quantities and phases of a run (module docstring) on planes of ``pitches``,
+    their edges turned ``turn`` about world z (huhr_core.terrain: measured in the terrain's frame)."""
     t = np.asarray(run.t, dtype=float)
     mode, wall = np.asarray(run.mode), np.asarray(run.wall_index, dtype=int)
     rot = _rotations(run.orientation)
+    if turn:
+        c, s_ = math.cos(turn), math.sin(turn)
+        rot = np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]]) @ rot  # R_z(-turn) R
     angle = plane_angle(rot)
     roll = plane_roll(rot)
     trans = np.flatnonzero(mode == TRANSITION)
@@ -310,11 +314,14 @@ def stance_shifts(s: Series) -> dict[str, Any]:
 
 
 def compute(run: Any, params: Params, pitches: Sequence[float], heading_error: np.ndarray, yaw_converge_s: float,
-            s: Series | None = None) -> dict[str, Any]:
+            s: Series | None = None, turn: float = 0.0) -> dict[str, Any]:
     """The sec4_* keys of the module docstring (without sec4_failures: ``rows`` judges them)."""
-    s = s if s is not None else series(run, params, pitches, yaw_converge_s)
+    s = s if s is not None else series(run, params, pitches, yaw_converge_s, turn)
     t, n = s.t, len(s.t)
     pos = np.asarray(run.position, dtype=float)
+    if turn:  # in the terrain's frame, as the rotations of ``series``
+        c, s_ = math.cos(turn), math.sin(turn)
+        pos = pos @ np.array([[c, s_, 0.0], [-s_, c, 0.0], [0.0, 0.0, 1.0]]).T
     err = np.asarray(heading_error, dtype=float)
     end_floor = s.c1 if s.c1 is not None else n
     k: dict[str, Any] = {}

@@ -315,29 +315,42 @@ def _fig_turn(run: Any, path: Path, scenario: Scenario, pitch: np.ndarray) -> No
     plt.close(fig)
 
 
-def swim_events(run: Any) -> dict[str, float]:
-    """s: take-off (first SWIM step), lift-off (first SWIM step with no leg in contact), touchdown
-    (first step with a contact after lift-off, in SWIM) and pressed (the step after the last in
-    SWIM, when the switcher climbs); NaN for each that does not happen. The kpis' swim figures
-    (huhr_eval.kpis.swim_kpis) are measured between the same steps."""
-    t = np.asarray(run.t, dtype=float)
-    swim = np.flatnonzero(np.asarray(run.mode) == SWIM)
-    out = dict.fromkeys(("take_off", "lift_off", "touchdown", "pressed"), math.nan)
+def swim_steps(run: Any, scenario: Scenario | None = None, params: Params | None = None) -> dict[str, int | None]:
+    """Step indices of a swim: take-off (first SWIM step), lift-off (first SWIM step with no leg in
+    contact), touchdown (the first step after lift-off, in SWIM, with a contact: with ``scenario``
+    and ``params``, only one with base_link within twice the ride height of the target plane, so
+    that a leg brushing the floor again while lifting off is no landing) and pressed (the step after
+    the last in SWIM, when the switcher climbs); None for each that does not happen. The kpis'
+    swim figures (huhr_eval.kpis.swim_kpis) are measured between these steps."""
+    mode = np.asarray(run.mode)
+    swim = np.flatnonzero(mode == SWIM)
+    out: dict[str, int | None] = dict.fromkeys(("take_off", "lift_off", "touchdown", "pressed"))
     if not swim.size:
         return out
     first, last = int(swim[0]), int(swim[-1])
     contacts = np.asarray(run.in_contact, dtype=bool).sum(axis=1)
-    out["take_off"] = float(t[first])
+    out["take_off"] = first
     free = np.flatnonzero(contacts[first:last + 1] == 0)
     if free.size:
         after = first + int(free[0])
-        out["lift_off"] = float(t[after])
-        touch = np.flatnonzero(contacts[after:last + 1] > 0)
+        out["lift_off"] = after
+        touching = contacts[after:last + 1] > 0
+        if scenario is not None and params is not None and scenario.swim is not None:
+            target, terrain = scenario.swim[1], scenario.terrain
+            position = np.asarray(run.position, dtype=float)[after:last + 1]
+            touching &= np.array([terrain.height_above(target, p) <= 2.0 * params.ride_height for p in position])
+        touch = np.flatnonzero(touching)
         if touch.size:
-            out["touchdown"] = float(t[after + int(touch[0])])
-    if last + 1 < t.size:
-        out["pressed"] = float(t[last + 1])
+            out["touchdown"] = after + int(touch[0])
+    if last + 1 < mode.size:
+        out["pressed"] = last + 1
     return out
+
+
+def swim_events(run: Any, scenario: Scenario | None = None, params: Params | None = None) -> dict[str, float]:
+    """s: the times of ``swim_steps``; NaN for each that does not happen."""
+    t = np.asarray(run.t, dtype=float)
+    return {k: math.nan if i is None else float(t[i]) for k, i in swim_steps(run, scenario, params).items()}
 
 
 def swim_window(t: np.ndarray, events: Mapping[str, float]) -> tuple[float, float]:
@@ -366,7 +379,7 @@ def _fig_swim(run: Any, path: Path, scenario: Scenario, table: Mapping[str, Any]
         levels = [params.swim.cruise_height, params.ride_height]
         a1.axhline(levels[0], color="tab:blue", lw=0.9, ls="--", label="swim.cruise_height")
         a1.axhline(levels[1], color="tab:brown", lw=0.9, ls=":", label="ride_height")
-    events = swim_events(run)
+    events = swim_events(run, scenario, params)
     lo, hi = swim_window(t, events)
     shown = (t >= lo) & (t <= hi)
     values = np.r_[pos[shown, 2], height[shown], levels]

@@ -147,3 +147,16 @@ def test_swim_figure_and_its_events(scenarios, params, tmp_path) -> None:
     paths = write_terrain_figures(run, tmp_path, scenarios["swim"], table, params)
     assert [p.name for p in paths] == ["fig_profile.png", "fig_swim.png"]
     assert png_size(paths[-1]) == expected_size("fig_swim.png")
+
+
+def test_a_leg_brushing_the_floor_while_lifting_off_is_not_the_touchdown(scenarios, params) -> None:
+    """With the scenario and the parameters, the touchdown is the first contact with base_link within
+    twice the ride height of the target plane (the wall at x = 2.5 m), not a floor contact on the way."""
+    mode = np.r_[[CLIMB] * 20, [SWIM] * 140, [CLIMB] * 20]
+    wall = np.r_[[0] * 20, [1] * 160]
+    contacts = np.r_[[3] * 30, [0] * 10, [1] * 5, [0] * 95, [2] * 20, [6] * 20]  # a brush at 2.0 s, the wall at 7.0 s
+    run = run_of(mode, wall, np.zeros(180), contacts=contacts)
+    run.position[:, 0] = np.r_[np.zeros(40), np.linspace(0.0, 2.3, 100), np.full(40, 2.3)]  # 0.2 m off the wall from 4.8 s
+    assert swim_events(run)["touchdown"] == pytest.approx(2.0)  # without the terrain: the brush
+    events = swim_events(run, scenarios["swim"], params)
+    assert events["touchdown"] == pytest.approx(7.0) and events["lift_off"] == pytest.approx(1.5)
