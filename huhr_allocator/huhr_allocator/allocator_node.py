@@ -23,14 +23,19 @@ freezes the gait meanwhile). /diagnostics is ERROR until every input is back.
 
 Depth (optional, huhr_core.graph): it also subscribes to ``depth`` (sensor_msgs/FluidPressure, the
 depth sensor's absolute pressure, Pa, frame ``depth_sensor``) with the QoS of the other sensors
-(``depth_reliability``) and keeps the latest valid reading (:attr:`AllocatorNode.depth`, checked by
-huhr_ros.msgs.depth_pressure; a bad one is counted as ``rejected_depth``). It is not joined and not
-watched: no step waits for it, and a driver without it runs the node as before.
+(``depth_reliability``); while it has a publisher the step joins it by stamp, a bad reading is
+counted as ``rejected_depth`` (huhr_ros.msgs.depth_pressure), and a silent one is not waited for
+(the watchdog's optional inputs). A driver without it runs the node as before, swimming aside. In a
+scenario that swims it joins ``wall_distance`` the same way and, in mode SWIM, runs the swim
+controller (huhr_core.swim) on the IMU (with its gyro), the height from the depth sensor
+(huhr_core.depth) and the range, instead of (3)-(8); without a gyro its attitude law has no rate
+damping.
 
 Topics (relative; default namespace /huhr); QoS and time: huhr_ros.qos, huhr_ros.node (docs/nodes.md):
   subscribes  imu (sensor_msgs/Imu), joint_states (sensor_msgs/JointState), gait_mode
               (huhr_msgs/GaitMode), cpg_state (huhr_msgs/CpgState), hip_efforts (huhr_msgs/HipEfforts),
-              depth (sensor_msgs/FluidPressure, optional), /clock when use_sim_time
+              depth (sensor_msgs/FluidPressure, optional), wall_distance (sensor_msgs/Range, in a
+              scenario that swims), /clock when use_sim_time
   publishes   thrust (huhr_msgs/ThrusterCommand), /diagnostics
 
 The IMU and the joints are read through the driver mapping (huhr_ros.mapping): the IMU's
@@ -109,6 +114,8 @@ class AllocatorNode(ControllerNode):
                                + (f"; driver mapping: {mapped}" if mapped else ""))
 
     def _on_time_reset(self) -> None:
+        """Sim time went back: the yaw integral and the swim controller start again, as in a fresh run."""
+        self.planner = ThrustPlanner(self.params)
         if self.swimmer is not None:
             self.swimmer.reset()
 
@@ -118,8 +125,9 @@ class AllocatorNode(ControllerNode):
 
     def _on_params(self, params: Params) -> None:
         self.planner = ThrustPlanner(params)  # stateless: rebuilt with the new C_T and limits
+        self.depth_model = DepthModel.from_params(params)
         if self.swimmer is not None:
-            self.swimmer.params, self.swimmer.s = params, params.swim  # its observers and integrals go on
+            self.swimmer.set_params(params)  # its observers and integrals go on
 
     def _mode(self, msg: GaitMode):
         return msgs.mode_output(msg, msgs.seconds(msgs.stamp_ns(msg.header.stamp)), self.pitches)
@@ -136,12 +144,12 @@ class AllocatorNode(ControllerNode):
         v = joined.values
         (q, _dq), mode, (stance, heading_error), tau = v["joint_states"], v["gait_mode"], v["cpg_state"], v["hip_efforts"]
         quat, gyro = v["imu"] if self.swimmer is not None else (v["imu"], None)
-        level = body_attitude(quat, 0.0, self.scenario.turn)  # the pitch does not depend on the reference plane
+        level = body_attitude(quat, 0.0, self.scenario.turn, mode.past_vertical)  # the pitch does not depend on the reference plane
         if mode.mode == SWIM and self.swimmer is not None:
             result = self._swim(joined, level, gyro, mode)
         else:
             ref = mode.reference_pitch(level.pitch)
-            att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
+            att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref, mode.past_vertical)
             result = self.planner.update(tau, q, stance, att, mode.leg_wall_pitch, mode.mode == TRANSITION, heading_error,
                                          mode.wall_pitch - mode.from_pitch)
         limit = self.params.thrusters.limit

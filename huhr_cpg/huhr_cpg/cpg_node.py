@@ -209,9 +209,9 @@ class CpgNode(ControllerNode):
             return self.safe_step(joined.stamp_ns, joined)
         t = msgs.seconds(joined.stamp_ns)
         (q, omega), mode = joined.values["imu"], joined.values["gait_mode"]
-        level = body_attitude(q, 0.0, self.scenario.turn)  # the pitch does not depend on the reference plane
+        level = body_attitude(q, 0.0, self.scenario.turn, mode.past_vertical)  # the pitch does not depend on the reference plane
         ref = mode.reference_pitch(level.pitch)
-        att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref)
+        att = level if ref == 0.0 else attitude_from_matrix(level.matrix, ref, mode.past_vertical)
         if mode.mode == SWIM:  # no gait: the swim controller's leg targets (huhr_core.swim, .planner)
             out = self.planner.swim(t, swim_hip_targets(self.params, phase_and_target(mode.c1, mode.wall_pitch)[0]),
                                     mode.leg_wall_pitch)

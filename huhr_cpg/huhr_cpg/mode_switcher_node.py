@@ -105,7 +105,7 @@ class ModeSwitcherNode(ControllerNode):
 
     def _step(self, joined: Joined) -> bool:
         t = msgs.seconds(joined.stamp_ns)
-        pitch = body_attitude(joined.values["imu"], 0.0).pitch
+        pitch = body_attitude(joined.values["imu"], 0.0, past_vertical=self.switcher.past_vertical).pitch  # no turn: pitch is its own
         out = self.switcher.update(t, pitch, joined.values.get("wall_distance"))
         if not msgs.all_finite(out.wall_pitch, out.leg_wall_pitch):
             self.diag.nonfinite("gait_mode")

@@ -39,8 +39,8 @@ STREAM_TAG = 0x48554852
 ``default_rng(seed)``."""
 _OFFSET_STREAM = 3
 """The stream of the joint_states offsets: the one after the streams of imu, joint_states and
-wall_distance (0, 1, 2). A sensor topic the contract gained after them (depth) takes a stream after
-this one, so that a seed draws the same offsets and the same drops of those three as without it."""
+wall_distance (0, 1, 2). Any later sensor topic of the contract (depth) takes a stream after this
+one, so that a seed draws the same offsets and the same drops of those three with or without it."""
 
 
 def _stream(i: int) -> int:

@@ -85,7 +85,7 @@
       mu: 0.6                         # friction coefficient the controller assumes, paper
       normal_force_margin: 1.2        # N_i >= margin |F_tau_ix| / mu, chosen
       min_normal_force: 10.0          # N per stance leg even at zero torque, chosen: keeps the buoyant robot's legs on the plane; 5 let the realistic plant's weaker thrusters unload a rear leg on the wall (docs/plant.md)
-      transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper
+      transition_rear_thrust: 4.0     # basic thrust on T3 and T4 in transition, N, paper; times sin|Delta|, and on T1, T2 at a convex edge (beyond the paper)
       hip_reaction_gain: 0.0          # pitch moment -gain * sum(stance tau), beyond the paper (0 = paper); chosen: 0.15-0.25 with 10 N of pressing kept the front legs off the wall, so without a range sensor c1 never came (docs/plant.md)
       yaw_gain: 4.0                   # N m/rad, thrusters' yaw moment -gain * heading error, beyond the paper (0 = paper); chosen: 2 without the integral held the realistic plant 0.1 rad off its heading on a wall (docs/plant.md)
       yaw_integral_gain: 4.0          # N m/(rad s), and -gain * its time integral on each plane, beyond the paper (0 = none): against a steady yaw moment the controller does not model, e.g. buoyancy and weight a few mm apart sideways on a wall; chosen (docs/plant.md)
@@ -137,5 +137,3 @@
       max_force: 60.0                 # N, the laws' translational force
       max_moment: 8.0                 # N m, the attitude law's moment
       filter_bandwidth: 8.0           # rad/s, observers of z, d and h: 0.005 m of noise gives about 0.01 m/s on the rate; 4 lagged and the height loop rang
-      takeoff_push: 10.0              # N along a non-level take-off plane's normal (none off the floor)
-      takeoff_time: 2.0               # s of that push

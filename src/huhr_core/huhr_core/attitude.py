@@ -110,9 +110,9 @@ def plane_normal(plane_pitch: float) -> np.ndarray:
 class BodyAttitude:
     """What the controller needs of the orientation, robust up to and on a vertical wall.
 
-    pitch: theta = asin(x_b . up), nose-up positive (the paper's theta; exact at 90 deg), and
-        pi - asin(x_b . up) once the body's z axis points down (pitched past 90 deg, under an
-        overhang), so that theta runs on continuously to 180 deg.
+    pitch: theta = asin(x_b . up), nose-up positive (the paper's theta; exact at 90 deg); where a
+        plane past 90 deg is in play, pi - asin(x_b . up) once the body's z axis points down
+        (under an overhang), so that theta runs on continuously to 180 deg.
     roll: phi = asin(y_b . n), the lean of the body's lateral axis out of the reference plane
         (on the floor, REP-103 / paper roll for small pitch).
     heading: psi in the reference plane (``plane_heading``).
@@ -130,24 +130,29 @@ class BodyAttitude:
         return vector_to_paper(self.matrix.T @ plane_normal(plane_pitch))
 
 
-def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float, turn: float = 0.0) -> BodyAttitude:
+def body_attitude(q_xyzw: ArrayLike, reference_plane_pitch: float, turn: float = 0.0, past_vertical: bool = False) -> BodyAttitude:
     """BodyAttitude of a base_link-in-ENU quaternion, relative to the plane of the given pitch, in
-    the frame of a terrain turned by ``turn`` about world z (module docstring)."""
+    the frame of a terrain turned by ``turn`` about world z (module docstring); ``past_vertical``:
+    see attitude_from_matrix."""
     m = rotation_matrix(q_xyzw)
     if turn:
         c, s = math.cos(turn), math.sin(turn)
         m = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ m  # R_z(-turn) R
-    return attitude_from_matrix(m, reference_plane_pitch)
+    return attitude_from_matrix(m, reference_plane_pitch, past_vertical)
 
 
-def attitude_from_matrix(m: np.ndarray, reference_plane_pitch: float) -> BodyAttitude:
+def attitude_from_matrix(m: np.ndarray, reference_plane_pitch: float, past_vertical: bool = False) -> BodyAttitude:
     """BodyAttitude of a world-from-body rotation matrix (``rotation_matrix``), relative to the
     plane of the given pitch: a node that needs the attitude in two planes (the level pitch, then
-    the plane it stands on) builds the matrix once."""
+    the plane it stands on) builds the matrix once. ``past_vertical``: a plane of pitch beyond 90
+    degrees is in play (the one the robot is on, or goes to: huhr_core.mode's ``past_vertical``),
+    so the pitch runs on past 90 degrees once z_b points down (BodyAttitude.pitch). Without one the
+    pitch is asin(x_b . up): on a wall at a heading psi in the plane the body's small leans turn z_b
+    up and down, and the continuation would jump between 90 - psi and 90 + psi degrees."""
     (m00, m01, _), (m10, _, _), (m20, m21, m22) = m.tolist()  # columns: body x, y, z in world
     c, s = math.cos(reference_plane_pitch), math.sin(reference_plane_pitch)
     pitch = math.asin(min(1.0, max(-1.0, m20)))  # x_b . up
-    if m22 < 0.0:  # z_b . up < 0: pitched past 90 degrees (under an overhang), theta = pi - asin(x_b . up)
+    if past_vertical and m22 < 0.0:  # z_b . up < 0: pitched past 90 degrees (under an overhang), pi - asin(x_b . up)
         pitch = math.copysign(math.pi, pitch) - pitch
     roll = math.asin(min(1.0, max(-1.0, -m01 * s + m21 * c)))  # y_b . n with n = (-sin, 0, cos) of the reference plane
     heading = math.atan2(m10, m00 * c + m20 * s)  # _heading_of(x_b)

@@ -91,6 +91,12 @@ class ModeOutput:
     c2: bool
     from_pitch: float
 
+    @property
+    def past_vertical(self) -> bool:
+        """A plane of pitch beyond 90 degrees is in play: the attitude's pitch may run on past 90
+        (huhr_core.attitude.attitude_from_matrix)."""
+        return max(self.wall_pitch, self.from_pitch) > 0.5 * math.pi
+
     def reference_pitch(self, body_pitch: float) -> float:
         """The plane the heading and roll are measured in: the current plane, or in a transition
         whichever of the two planes lies nearer to the body's pitch. The heading in a plane is
@@ -106,7 +112,7 @@ class ModeSwitcher:
     """c1/c2 switching over a sequence of planes."""
 
     def __init__(self, params: Params, plane_pitches: Sequence[float], swim: tuple[float, int] | None = None) -> None:
-        """``swim``: (take-off time, target plane) of a swim (huhr_core.scenario.Swim), or None."""
+        """``swim``: (take-off time, target plane) of a swim (huhr_core.scenario.Scenario.swim), or None."""
         if not plane_pitches:
             raise ValueError("at least one plane is needed")
         self.params = params
@@ -129,6 +135,17 @@ class ModeSwitcher:
         self.detector = self._detector()
         self.watch_from = -math.inf
         """s: the detector takes samples from this time on (``switching.settle_time`` after the last c2)."""
+
+    @property
+    def past_vertical(self) -> bool:
+        """The plane it is on, or the one it goes to next (or swims to), has a pitch beyond 90
+        degrees: the pitch it is fed may run on past 90 (huhr_core.attitude.attitude_from_matrix)."""
+        ahead = [self.pitches[self.k]]
+        if self.k + 1 < len(self.pitches):
+            ahead.append(self.pitches[self.k + 1])
+        if self.swim is not None:
+            ahead.append(self.pitches[self.swim[1]])
+        return max(ahead) > 0.5 * math.pi
 
     def set_params(self, params: Params) -> None:
         """Take new parameters: the per-plane thresholds are sized again; the pitch-rise detector

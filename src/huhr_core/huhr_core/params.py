@@ -161,7 +161,8 @@ class Allocation:
     mu: float = spec("-", "friction coefficient assumed by the no-slip constraint (4)", gt=0)
     normal_force_margin: float = spec("-", "N_i >= margin |F_tau_ix| / mu", ge=1)
     min_normal_force: float = spec("N", "pressing force per stance leg at zero torque", ge=0)
-    transition_rear_thrust: float = spec("N", "basic thrust on T3, T4 in transition", ge=0)
+    transition_rear_thrust: float = spec("N", "basic thrust on T3, T4 in a transition at a concave edge, on T1, T2 at a convex one "
+                                          "(times sin|Delta|)", ge=0)
     hip_reaction_gain: float = spec("-", "share of the stance hip torques' pitch reaction cancelled by thrust", ge=0, le=2)
     yaw_gain: float = spec("N m/rad", "thrusters' yaw moment -gain * (filtered heading error of (19)) about the plane normal, "
                            "outside transitions; 0 = the paper (legs steer alone)", ge=0, le=20)
@@ -239,8 +240,6 @@ class Swim:
     max_force: float = spec("N", "the most translational force the laws ask (world frame, before g(t))", gt=0)
     max_moment: float = spec("N m", "the most moment the attitude law asks (before g(t))", gt=0)
     filter_bandwidth: float = spec("rad/s", "poles of the observers of z, the range and the normal distance", gt=0)
-    takeoff_push: float = spec("N", "push along the take-off plane's normal across the vertical (zero off a level floor)", ge=0)
-    takeoff_time: float = spec("s", "duration of that push from the first update", ge=0)
 
 
 @dataclass(frozen=True)

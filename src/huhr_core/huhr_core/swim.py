@@ -3,8 +3,8 @@ thrusters alone, legs stowed, from lift-off to a pressed landing on a target pla
 
 Two phases (``SwimPhase``), driven from outside by GaitMode's bits in mode SWIM (docs/swim.md):
 
-    CRUISE  hold the height z_land (``swim.cruise_height``), pitch ``target_pitch`` (0, or the
-            pitch of the plane taken off from), roll 0 and heading psi_d, and swim forward at a
+    CRUISE  hold the height z_land (``swim.cruise_height``), pitch ``target_pitch`` (0: the mode
+            switcher's swims are level, ``phase_and_target``), roll 0 and heading psi_d, and swim forward at a
             speed that falls as the forward range d nears the landing distance D_land; c1 of
             (21) in SWIM is d <= D_land and starts
     LAND    rotate toward the target plane's pitch theta_bar, stopping ``approach_pitch_offset``
@@ -179,12 +179,17 @@ class SwimController:
     """The swim controller (module docstring); deterministic from time-stamped inputs."""
 
     def __init__(self, params: Params) -> None:
+        self.set_params(params)
+        self.reset()
+
+    def set_params(self, params: Params) -> None:
+        """Take new parameters (a node's set_parameters): the allocation, the centre of buoyancy and the
+        legs' targets are built again; the observers and the integrals go on."""
         self.params = params
         self.s = params.swim
         self.allocator = Allocator(thrust_matrix(params), params.thrusters.limit, priority=SWIM_PRIORITY)
         self.r_b = vector_to_paper(params.hydro.center_of_buoyancy)
         self._hips = {phase: swim_hip_targets(params, phase) for phase in SwimPhase}
-        self.reset()
 
     def reset(self) -> None:
         """Back to the state before the first update (the next update takes its inputs as the start)."""
@@ -353,10 +358,6 @@ class SwimController:
             else:  # nothing ahead: swim on with the integral's force (the drag at cruise speed)
                 self.d_obs.reset()
                 force += max(self.i_v, 0.0) * ahead
-        if t - self.t0 < s.takeoff_time:  # off a plane that is not level: away from it, across the vertical
-            n0 = plane_normal(pitch)
-            n0[2] = 0.0
-            force += s.takeoff_push * n0
         return force
 
     def _land_force(self, dt: float, t: float, range_: float, forward: NDArray[np.float64], normal: NDArray[np.float64],

@@ -25,7 +25,7 @@ one vertical wall; docs/decisions.md):
 At a convex edge (Delta < 0: over the top of a wall, down a ramp) a forward range sees nothing
 (the next plane falls away below the ray), so c1 is the pitch-change detector watching for a fall:
 the front legs step past the edge and lose the plane, and the pressing thrust tips the body over
-it. c2 is (21) as at a concave edge (beyond the paper; docs/convex.md).
+it. c2 is (21) as at a concave edge (beyond the paper; docs/terrain.md, "Convex edges").
 """
 
 from __future__ import annotations

@@ -77,9 +77,10 @@ def test_rotation_matrix_equals_scipy_and_body_attitude_matches_its_definitions(
             att = body_attitude(q, wall)
             rot = Rotation.from_quat(q)
             elevation = np.arcsin(rot.apply([1.0, 0.0, 0.0])[2])  # x_b . up
-            if rot.apply([0.0, 0.0, 1.0])[2] < 0.0:  # z_b points down: pitched past 90 deg, on to 180
-                elevation = np.copysign(np.pi, elevation) - elevation
             assert att.pitch == pytest.approx(elevation, abs=1e-12)
+            if rot.apply([0.0, 0.0, 1.0])[2] < 0.0:  # z_b points down: with a plane past 90 deg in play, on to 180
+                elevation = np.copysign(np.pi, elevation) - elevation
+            assert body_attitude(q, wall, past_vertical=True).pitch == pytest.approx(elevation, abs=1e-12)
             assert att.roll == pytest.approx(np.arcsin(np.clip(rot.apply([0.0, 1.0, 0.0]) @ plane_normal(wall), -1, 1)), abs=1e-12)
             assert att.heading == pytest.approx(plane_heading(q, wall), abs=1e-12)
             np.testing.assert_allclose(att.normal_in_body(wall), vector_to_paper(rot.inv().apply(plane_normal(wall))), atol=1e-15)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -59,7 +58,7 @@ def test_above_the_cruise_height_it_pushes_down_and_at_the_landing_distance_it_b
 def test_the_net_buoyancy_is_cancelled_at_rest_on_the_reference(params) -> None:
     """At the reference height, level, nothing ahead: the request is -g(t), (B - G) pushed down."""
     s = params.swim
-    ctrl = SwimController(dataclasses.replace(params, swim=dataclasses.replace(s, takeoff_push=0.0)))
+    ctrl = SwimController(params)
     out = steady(ctrl, 5, SwimPhase.CRUISE, z=s.cruise_height, range_=math.inf)
     assert out.wrench[1] == pytest.approx(-(params.buoyancy - params.weight), abs=0.05)
     assert out.wrench[0] == pytest.approx(0.0, abs=1e-6)

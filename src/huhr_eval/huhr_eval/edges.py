@@ -104,7 +104,7 @@ class Edges:
             quat = None if imu is None else msgs.imu_orientation(imu)[0]
             if quat is None:
                 continue  # a dropout tick or a rejected sample: the node holds its last output
-            pitch = body_attitude(quat, 0.0).pitch
+            pitch = body_attitude(quat, 0.0, past_vertical=switcher.past_vertical).pitch  # as the mode switcher node
             d = None
             if self.use_range:
                 r = self._decode("wall_distance", stamp)

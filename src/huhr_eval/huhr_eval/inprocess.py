@@ -16,6 +16,7 @@ import numpy as np
 from huhr_core.allocation import ThrustPlanner
 from huhr_core.attitude import attitude_from_matrix, body_attitude, heading_rate
 from huhr_core.depth import DepthModel
+from huhr_core.errors import ScenarioError
 from huhr_core.mode import SWIM, TRANSITION, ModeSwitcher
 from huhr_core.params import Params
 from huhr_core.pd import pd_torque
@@ -65,6 +66,8 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
     so that the sensors' noise is drawn as on the stack. ``plant``: the simulated robot's
     differences from ``params`` (huhr_sim_bridge.plant; default none); the controller sees
     ``params`` only."""
+    if scenario.swim is not None and not use_range:
+        raise ScenarioError(scenario.source, "swim", "needs the range sensor: its landing starts on the range (run it with one)")
     sim = HuhrSim.from_scenario(params, scenario, seed=seed, plant=plant)
     switcher = ModeSwitcher(params, scenario.pitches, scenario.swim)
     planner = GaitPlanner(params)
@@ -80,12 +83,13 @@ def run(params: Params, scenario: Scenario, duration: float | None = None, seed:
         imu, joints = sim.imu(), sim.joints()
         rng = sim.wall_distance().range if use_range else None
         pressure = sim.depth().pressure  # every step, as the bridge publishes it (its own noise stream)
-        level = body_attitude(imu.orientation_xyzw, 0.0, scenario.turn)
+        level = body_attitude(imu.orientation_xyzw, 0.0, scenario.turn, switcher.past_vertical)
         pitch_now = level.pitch
         mode = switcher.update(t, pitch_now, rng)
         transition = mode.mode == TRANSITION
-        ref = mode.reference_pitch(pitch_now)
-        att = attitude_from_matrix(level.matrix, ref)
+        # the cpg and the allocator measure the pitch with the mode's past_vertical (their GaitMode), as the nodes do
+        ref = mode.reference_pitch(attitude_from_matrix(level.matrix, 0.0, mode.past_vertical).pitch)
+        att = attitude_from_matrix(level.matrix, ref, mode.past_vertical)
         desired = scenario.desired_yaw_at(t)
         if mode.mode == SWIM and swimmer is not None:
             phase, target = phase_and_target(mode.c1, mode.wall_pitch)

@@ -64,8 +64,8 @@ def ground_truth_heading(run: Any, scenario: Scenario) -> np.ndarray:
     pitches = np.array(scenario.pitches)
     out = np.empty(len(run.t))
     for k, (q, wall) in enumerate(zip(run.orientation, run.wall_index)):
-        pitch = body_attitude(q, 0.0).pitch
         candidates = pitches[max(int(wall) - 1, 0) : int(wall) + 1]
+        pitch = body_attitude(q, 0.0, past_vertical=bool(candidates.max() > 0.5 * math.pi)).pitch
         ref = float(candidates[np.argmin(np.abs(candidates - pitch))])
         out[k] = body_attitude(q, ref, scenario.turn).heading
     return out

@@ -253,7 +253,8 @@ def write_report(run_dir: Path, params: Any = None, scenario: Any = None, out: P
         except (OSError, ValueError):
             pass
     run.heading = kpis.ground_truth_heading(run, scenario)
-    run.pitch = np.array([body_attitude(q, 0.0).pitch for q in run.orientation])
+    over = max(scenario.pitches) > 0.5 * np.pi  # an overhang: the pitch runs on past 90 degrees
+    run.pitch = np.array([body_attitude(q, 0.0, past_vertical=over).pitch for q in run.orientation])
     paths = figures.write_figures(run, out, scenario.starts, terrain=scenario.terrain)
     paths += kpis.sec4_figures(run, params, scenario, table, out)
     paths.append(figures.write_contact_figure(run, out, params.allocation.mu))

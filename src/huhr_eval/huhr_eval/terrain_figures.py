@@ -119,9 +119,10 @@ def transitions(run: Any, table: Mapping[str, Any], terrain: Terrain) -> list[tu
     return out
 
 
-def body_pitch(run: Any, turn: float) -> np.ndarray:
-    """rad: the body's pitch from ground truth (body_attitude(q, 0, turn).pitch) per step."""
-    return np.array([body_attitude(q, 0.0, turn).pitch for q in np.asarray(run.orientation, dtype=float)])
+def body_pitch(run: Any, turn: float, past_vertical: bool = False) -> np.ndarray:
+    """rad: the body's pitch from ground truth (body_attitude(q, 0, turn, past_vertical).pitch) per
+    step; ``past_vertical``: the terrain has a plane beyond 90 degrees."""
+    return np.array([body_attitude(q, 0.0, turn, past_vertical).pitch for q in np.asarray(run.orientation, dtype=float)])
 
 
 def plane_of_heading(run: Any, pitches: Sequence[float], pitch: np.ndarray) -> np.ndarray:
@@ -425,7 +426,7 @@ def write_terrain_figures(run: Any, out: Path, scenario: Scenario, table: Mappin
     terrain = scenario.terrain
     rows = transitions(run, table, terrain)
     has_transition = bool(rows) or bool(np.any(np.asarray(run.mode) == TRANSITION))
-    pitch = body_pitch(run, terrain.turn)
+    pitch = body_pitch(run, terrain.turn, max(terrain.pitches) > 0.5 * math.pi)
     paths: list[Path] = []
     if len(terrain.planes) > 1:
         paths.append(out / "fig_profile.png")

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 12000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 9284
+  message_count: 9507
   topics_with_message_count:
   - topic_metadata:
       name: /tf
@@ -170,7 +170,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 258
+    message_count: 350
   - topic_metadata:
       name: /huhr/depth
       type: sensor_msgs/msg/FluidPressure
@@ -413,7 +413,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_043e627780fcad87a22d225bc2a037361dba713fca6a6b9f4b869a5aa0393204
-    message_count: 1
+    message_count: 131
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -480,7 +480,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac
-    message_count: 7
+    message_count: 8
   - topic_metadata:
       name: /huhr/cpg_state
       type: huhr_msgs/msg/CpgState
@@ -504,28 +504,6 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_c5646e7431306aca486b5e547c1ffb6166a83372f1e5de7084af029254dbf1d8
     message_count: 601
   - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_8e87439a7085389bc5980ae918f1a61dd202fa4959de78bd04da99d5e7b2aaa2
-    message_count: 601
-  - topic_metadata:
       name: /huhr/hip_targets
       type: huhr_msgs/msg/HipTargets
       serialization_format: cdr
@@ -546,6 +524,28 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_4ac22cbbfb395889ad4289900f9ed7941b33b1a4574c451ba4fe7954491eb76c
+    message_count: 601
+  - topic_metadata:
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_8e87439a7085389bc5980ae918f1a61dd202fa4959de78bd04da99d5e7b2aaa2
     message_count: 601
   - topic_metadata:
       name: /huhr/thrust
@@ -579,6 +579,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 12000000000
-    message_count: 9284
+    message_count: 9507
   custom_data: null
   ros_distro: jazzy

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 14000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 11280
+  message_count: 11056
   topics_with_message_count:
   - topic_metadata:
       name: /tf
@@ -133,7 +133,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 337
+    message_count: 384
   - topic_metadata:
       name: /huhr/hip_efforts
       type: huhr_msgs/msg/HipEfforts
@@ -207,7 +207,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_043e627780fcad87a22d225bc2a037361dba713fca6a6b9f4b869a5aa0393204
-    message_count: 406
+    message_count: 137
   - topic_metadata:
       name: /rosout
       type: rcl_interfaces/msg/Log
@@ -259,7 +259,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac
-    message_count: 18
+    message_count: 16
   - topic_metadata:
       name: /huhr/desired_yaw
       type: std_msgs/msg/Float64
@@ -305,28 +305,6 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
     message_count: 701
   - topic_metadata:
-      name: /huhr/cpg_state
-      type: huhr_msgs/msg/CpgState
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_c5646e7431306aca486b5e547c1ffb6166a83372f1e5de7084af029254dbf1d8
-    message_count: 701
-  - topic_metadata:
       name: /huhr/depth
       type: sensor_msgs/msg/FluidPressure
       serialization_format: cdr
@@ -347,50 +325,6 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32
-    message_count: 701
-  - topic_metadata:
-      name: /huhr/gait_mode
-      type: huhr_msgs/msg/GaitMode
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_8e87439a7085389bc5980ae918f1a61dd202fa4959de78bd04da99d5e7b2aaa2
-    message_count: 701
-  - topic_metadata:
-      name: /huhr/hip_targets
-      type: huhr_msgs/msg/HipTargets
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4ac22cbbfb395889ad4289900f9ed7941b33b1a4574c451ba4fe7954491eb76c
     message_count: 701
   - topic_metadata:
       name: /huhr/imu
@@ -524,6 +458,72 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
     message_count: 701
+  - topic_metadata:
+      name: /huhr/cpg_state
+      type: huhr_msgs/msg/CpgState
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_c5646e7431306aca486b5e547c1ffb6166a83372f1e5de7084af029254dbf1d8
+    message_count: 701
+  - topic_metadata:
+      name: /huhr/gait_mode
+      type: huhr_msgs/msg/GaitMode
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_8e87439a7085389bc5980ae918f1a61dd202fa4959de78bd04da99d5e7b2aaa2
+    message_count: 701
+  - topic_metadata:
+      name: /huhr/hip_targets
+      type: huhr_msgs/msg/HipTargets
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_4ac22cbbfb395889ad4289900f9ed7941b33b1a4574c451ba4fe7954491eb76c
+    message_count: 701
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -534,6 +534,6 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 14000000000
-    message_count: 11280
+    message_count: 11056
   custom_data: null
   ros_distro: jazzy
