@@ -61,7 +61,8 @@ def test_invalid_parameters_are_refused_before_anything_starts(tmp_path: Path, s
 @pytest.mark.parametrize(
     ("text", "words"),
     [
-        ("planes: [{pitch_deg: 0, mu: 0.6}, {pitch_deg: 120, distance: 2, mu: 0.6}]\nduration: 5\n", ("planes[1].pitch_deg", "(0, 90]")),
+        ("planes: [{pitch_deg: 0, mu: 0.6}, {pitch_deg: 120, distance: 2, mu: 0.6}]\nduration: 5\n",
+         ("planes[1].pitch_deg", "one edge changes the pitch by at most 90 deg")),
         ("planes: [{pitch_deg: 0, mu: 0.6}]\nduration: -1\n", ("duration", "> 0")),
         ("planes: [{pitch_deg: 0, mu: 0.6}]\nduration: 5\nspeed: 3\n", ("speed", "not a known key")),
         ("planes: [oops\n", ("not valid YAML",)),

@@ -166,7 +166,8 @@ def test_a_bad_spec_is_one_line_naming_the_key(base: str, tmp_path: Path, capsys
 
 
 def test_a_refused_cell_names_its_values(base: str) -> None:
-    with pytest.raises(CampaignError, match=r"gives 95, which the scenario key 'planes\[1\]\.pitch_deg' refuses: it must lie in \(0, 90\]"):
+    refused = r"gives 95, which the scenario key 'planes\[1\]\.pitch_deg' refuses: it rises 95 deg from the plane before: "
+    with pytest.raises(CampaignError, match=refused + r"one edge changes the pitch by at most 90 deg"):
         spec(base, {"pitch_deg": {"values": [45, 95]}}).cells()
     with pytest.raises(CampaignError, match=r"'campaign.factors.mu' gives 0.0, which the scenario key 'planes\[0\]\.mu' refuses"):
         spec(base, {"mu": {"range": [0.0, 0.5]}}, samples=3).cells()
