@@ -52,9 +52,10 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState, Range
+from sensor_msgs.msg import FluidPressure, Imu, JointState, Range
 
 from huhr_bag.msgtools import message_class
+from huhr_core.depth import DEPTH_FRAME
 from huhr_core.graph import BRIDGE, CONTROLLER_OUTPUTS, TOPIC_TYPES, controller_outputs
 from huhr_core.params import load_params
 from huhr_msgs.msg import CpgState, GaitMode, HipEfforts, HipTargets, LegContacts, ThrusterCommand
@@ -193,6 +194,8 @@ def _placeholders() -> list[Any]:
     imu.header.frame_id = "base_link"
     rng = Range(radiation_type=Range.ULTRASOUND, min_range=0.0, max_range=5.0, range=2.0)
     rng.header.frame_id = "range_sensor"
+    depth = FluidPressure(fluid_pressure=1.2e5, variance=400.0)
+    depth.header.frame_id = DEPTH_FRAME
     odom = Odometry(child_frame_id="base_link")
     odom.header.frame_id = "world"
     contacts = LegContacts(in_contact=[True] * 6, normal_force=[1.0] * 6, tangential_force=[0.1] * 6, slip_speed=[0.0] * 6)
@@ -204,7 +207,7 @@ def _placeholders() -> list[Any]:
     efforts = HipEfforts(effort=[0.5] * 6)
     thrust = ThrusterCommand(thrust=[1.0] * 8, saturated=[False] * 8)
     thrust.header.frame_id = "base_link"
-    return [Clock(), imu, joints, rng, odom, contacts, mode, cpg, targets, efforts, thrust]
+    return [Clock(), imu, joints, rng, depth, odom, contacts, mode, cpg, targets, efforts, thrust]
 
 
 def step_messages() -> list[tuple[str, Any]]:

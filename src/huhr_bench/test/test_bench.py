@@ -80,7 +80,7 @@ def test_the_null_graph_is_the_stacks_graph(bench) -> None:
     rel = lambda topics: [t.removeprefix(ns + "/") for t in topics]  # noqa: E731
     assert {n: rel(v["join"]) for n, v in nodes.items()} == {
         "mode_switcher": ["imu", "wall_distance"], "cpg": ["imu", "gait_mode"], "hip_pd": ["joint_states", "hip_targets"],
-        "allocator": ["imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts"]}
+        "allocator": ["imu", "joint_states", "gait_mode", "cpg_state", "hip_efforts", "depth"]}  # depth: optional, joined while published
     assert {n: rel(o["topic"] for o in v["outputs"]) for n, v in nodes.items()} == {
         "mode_switcher": ["gait_mode"], "cpg": ["hip_targets", "cpg_state"], "hip_pd": ["hip_efforts"], "allocator": ["thrust"]}
     from huhr_ros import qos
